@@ -13,6 +13,7 @@ check_alpha     validate one alpha (a positive finite radius), as every entry po
 """
 
 from ._validate import check_alpha, check_alphas
+from ._version import __version__
 from .backends import kernel_available
 from .mesh import TriangleMesh
 from .shape import AlphaShape, AlphaSpectrum, alpha_shape
@@ -29,7 +30,6 @@ from .tables import (
     VertexTable,
 )
 
-__version__ = "0.1.0"
 
 __all__ = [
     "AlphaSpectrum", "AlphaShape", "alpha_shape", "TriangleMesh", "State",

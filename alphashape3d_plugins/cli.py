@@ -41,7 +41,7 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import __version__
+from ._version import __version__
 from .convert import require
 from .io import (
     READ_FORMATS,

@@ -809,7 +809,7 @@ def write_ply(path: str | os.PathLike[str], mesh: TriangleMesh) -> Path:
     Path
         The file written.
     """
-    from . import __version__
+    from ._version import __version__
 
     v = np.asarray(mesh.vertices, dtype=np.float64).reshape(-1, 3)
     f = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
