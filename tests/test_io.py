@@ -333,7 +333,7 @@ def test_writer_error_mid_write_keeps_old_file(tmp_path: Path, shape_mesh: Trian
     def boom(*args: object, **kwargs: object) -> None:
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(aio, "_format_rows", boom)
+    monkeypatch.setattr(aio.off, "format_rows", boom)
     with pytest.raises(OSError, match="No space"):
         aio.write_off(target, shape_mesh)
     assert target.read_text() == "old" and len(list(tmp_path.iterdir())) == 1
@@ -356,7 +356,7 @@ def test_write_errors(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
         raise ImportError(f'{module} is not installed; this feature needs it: pip install '
                           f'"alphashape3d-plugins[{extra}]"')
 
-    monkeypatch.setattr(aio, "require", missing)
+    monkeypatch.setattr(aio.glb, "require", missing)
     with pytest.raises(ImportError, match=r"alphashape3d-plugins\[trimesh\]"):
         write_mesh(tmp_path / "m.glb", tetra())
     assert not (tmp_path / "m.glb").exists()
