@@ -7,9 +7,13 @@ compute    alpha shape(s) of a point file: mesh file(s), a JSON report, a pictur
 spectrum   volume / components / Betti numbers against alpha, critical and suggested alphas
 contains   which query points lie inside the shape
 
-Results go to stdout; progress (for stages longer than about a second), warnings and errors
-go to stderr, one line each. ``-q`` silences progress and warnings; ``--debug`` shows
-tracebacks and debug logging.
+Results go to stdout; progress (every step longer than about a second, with its time; a
+progress bar on a terminal), warnings and errors go to stderr, one line each. ``-q``
+silences progress and warnings; ``--debug`` shows tracebacks and debug logging.
+
+The logic lives elsewhere: choosing alpha in :mod:`alphashape3d_plugins.choose`, the demo's
+data and reference numbers in :mod:`alphashape3d_plugins.demo`, files in
+:mod:`alphashape3d_plugins.io`. This module is the command line only.
 
 Exit codes
 ----------
@@ -24,6 +28,8 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
+import importlib
 import json
 import logging
 import math
@@ -41,19 +47,35 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import demo
 from ._version import __version__
+from .backends import kernel_available
+from .choose import (
+    AlphaRequest,
+    parse_alpha,
+    plateaus,
+    resolve_alpha,
+    spectrum_curves,
+    suggested_alphas,
+    voxel_downsample,
+)
 from .convert import require
 from .io import (
+    POINT_WRITE_FORMATS,
     READ_FORMATS,
     WRITE_FORMATS,
     FileFormatError,
-    _atomic,
     read_points,
     write_mesh,
+    write_off,
+    write_ply,
     write_points,
 )
+from .plot import plot_membership, plot_shape, plot_spectrum
+from .shape import AlphaSpectrum
+from .util.files import atomic_write, resolve_output
 
-__all__ = ["main", "EXIT_CODES"]
+__all__ = ["main", "build_parser", "EXIT_CODES", "CLIError"]
 
 log = logging.getLogger(__name__)
 
@@ -80,21 +102,11 @@ EXIT_CODES = {
     EXIT_INTERRUPT: "interrupted",
 }
 
-#: The paper's example (Lafarge et al. 2014, J. Stat. Softw. 56(4)), as the paper reports it.
-PAPER: dict[str, Any] = {"volume": {0.3: 14.76, 0.5: 18.22}, "n_components": {0.3: 2, 0.5: 1},
-         "component_sizes": {0.3: [2000, 2000], 0.5: [4000]}}
-#: R alphashape3d 1.3.2 on its own sample of the same model (the project's reference points).
-R_REFERENCE: dict[str, Any] = {"volume": {0.3: 14.680245377293739, 0.5: 18.221165140752987},
-               "volume_by_component": {0.3: [7.43325762008721, 7.246987757206518],
-                                       0.5: [18.22116514075293]},
-               "n_components": {0.3: 2, 0.5: 1},
-               "component_sizes": {0.3: [2000, 2000], 0.5: [4000]}}
-DEMO_ALPHAS = (0.3, 0.5)
-#: Stages that run longer than this (seconds) are announced on stderr.
+#: Steps that run longer than this (seconds) are announced on stderr with their time.
 PROGRESS_DELAY = 1.0
-#: The paper's Figure 7 line: y = -x, z = 0, 50 points with x from -3.5 to 3.5.
-LINE_X = (-3.5, 3.5)
-LINE_N = 50
+#: Seconds between redraws of the progress bar on a terminal.
+BAR_INTERVAL = 0.25
+_BAR_WIDTH = 24
 
 
 class CLIError(Exception):
@@ -108,15 +120,28 @@ class CLIError(Exception):
 
 # ============================================================================ terminal
 class _UI:
-    """Results to stdout; progress, notes and errors to stderr; stage timings."""
+    """Results to stdout; progress, warnings and errors to stderr; step timings.
 
-    def __init__(self, *, quiet: bool, out: IO[str], err: IO[str], delay: float = 1.0) -> None:
+    The interface other front ends (``alphashape3d_plugins.tiled.cli.compute_tiled(args,
+    ui)``) may use: ``out(text)`` (a result line), ``note(text)`` (stderr, silenced by
+    ``-q``), ``warn(text)`` (stderr and kept in ``warnings`` for the report),
+    ``stage(key, label)`` (a context manager timing a step into ``timings[key]``, announced
+    after ``delay`` seconds, with a bar on a terminal) and ``progress(label, done, total)``
+    (a :class:`~alphashape3d_plugins.util.progress.ProgressCallback` filling the bar of the
+    running step).
+    """
+
+    def __init__(self, *, quiet: bool, out: IO[str], err: IO[str], delay: float = 1.0,
+                 tty: bool | None = None) -> None:
         self.quiet = quiet
         self.out_stream = out
         self.err = err
         self.delay = delay
+        self.tty = bool(getattr(err, "isatty", lambda: False)()) if tty is None else tty
         self.timings: dict[str, float] = {}
+        self.warnings: list[str] = []
         self._lock = threading.Lock()
+        self._fraction: float | None = None
 
     def out(self, text: str = "") -> None:
         print(text, file=self.out_stream)
@@ -126,54 +151,102 @@ class _UI:
             with self._lock:
                 print(f"alphashape3d: {text}", file=self.err, flush=True)
 
+    def warn(self, text: str) -> None:
+        self.warnings.append(text)
+        self.note(f"warning: {text}")
+
+    def progress(self, label: str, done: float, total: float | None) -> None:
+        self._fraction = None if not total else min(max(done / total, 0.0), 1.0)
+
+    def _bar(self, label: str, elapsed: float, tick: int) -> str:
+        if self._fraction is None:  # unknown length: a block sweeping back and forth
+            pos = tick % (2 * (_BAR_WIDTH - 4))
+            pos = pos if pos < _BAR_WIDTH - 4 else 2 * (_BAR_WIDTH - 4) - pos
+            bar = " " * pos + "====" + " " * (_BAR_WIDTH - 4 - pos)
+            tail = ""
+        else:
+            full = int(round(self._fraction * _BAR_WIDTH))
+            bar = "#" * full + " " * (_BAR_WIDTH - full)
+            tail = f" {self._fraction:4.0%}"
+        return f"\ralphashape3d: {label} [{bar}]{tail} {elapsed:.0f} s\x1b[K"
+
     @contextlib.contextmanager
     def stage(self, key: str, label: str) -> Iterator[None]:
-        """Time a stage; announce it on stderr if it runs longer than ``delay`` seconds."""
+        """Time a step; announce it (with a bar on a terminal) if it runs over ``delay`` s."""
         start = time.perf_counter()
         shown = threading.Event()
+        stop = threading.Event()
+        self._fraction = None
 
-        def announce() -> None:
-            if not self.quiet:
-                shown.set()
+        def watch() -> None:
+            if stop.wait(self.delay) or self.quiet:
+                return
+            shown.set()
+            if not self.tty:
                 self.note(f"{label} ...")
+                return
+            tick = 0
+            while not stop.wait(BAR_INTERVAL if tick else 0.0):
+                with self._lock:
+                    self.err.write(self._bar(label, time.perf_counter() - start, tick))
+                    self.err.flush()
+                tick += 1
 
-        timer = threading.Timer(self.delay, announce)
-        timer.daemon = True
-        timer.start()
+        watcher = threading.Thread(target=watch, name="alphashape3d-progress", daemon=True)
+        watcher.start()
         try:
             yield
         finally:
-            timer.cancel()
+            stop.set()
+            watcher.join()
             took = time.perf_counter() - start
             self.timings[key] = self.timings.get(key, 0.0) + took
             if shown.is_set():
+                if self.tty:
+                    with self._lock:
+                        self.err.write("\r\x1b[K")
                 self.note(f"{label}: done in {took:.1f} s")
 
 
-# ============================================================================ helpers
-def _alpha_arg(text: str) -> float | str:
-    if text.lower() == "auto":
-        return "auto"
+# ============================================================================ arguments
+def _alpha_arg(text: str) -> AlphaRequest:
     try:
-        value = float(text)
+        return parse_alpha(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _length_arg(text: str) -> AlphaRequest:
+    try:
+        req = parse_alpha(text)
     except ValueError:
+        req = None
+    if req is None or req.kind == "auto":
         raise argparse.ArgumentTypeError(
-            f"alpha must be a positive number (a radius) or 'auto', got {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"alpha must be a positive finite radius, got {text}")
+            f"expected a positive length, a multiple of the point spacing ('0.5x') or a "
+            f"percentage of the bounding-box diagonal ('0.5%'), got {text!r}")
+    return req
+
+
+def _int_arg(text: str, low: int) -> int:
+    s = text.strip()
+    if not (s.isdigit() or (s[:1] in "+-" and s[1:].isdigit())):
+        raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {text!r}")
+    value = int(s)
+    if value < low:
+        raise argparse.ArgumentTypeError(f"expected an integer >= {low}, got {value}")
     return value
 
 
 def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
+    return _int_arg(text, 1)
 
 
+def _nonneg_int(text: str) -> int:
+    return _int_arg(text, 0)
+
+
+# ============================================================================ helpers
 def _jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items()}
@@ -192,24 +265,39 @@ def _jsonable(obj: Any) -> Any:
 
 
 def _write_json(path: str | os.PathLike[str], data: Any) -> None:
-    with _atomic(path, "w") as fh:
+    with atomic_write(path, "w") as fh:
         json.dump(_jsonable(data), fh, indent=1)
         fh.write("\n")
 
 
-def _with_alpha(path: Path, alpha: float) -> Path:
-    return path.with_name(f"{path.stem}_alpha{alpha:g}{path.suffix}")
+def _alpha_labels(alphas: Sequence[float]) -> list[str]:
+    """Short labels for file names, distinct for distinct alphas (``%g``, else ``repr``)."""
+    short = [f"{a:g}" for a in alphas]
+    if len(set(short)) == len(short):
+        return short
+    return [repr(float(a)) for a in alphas]  # shortest round-trip text: distinct for distinct
 
 
-def _check_output(path: Path | None, kinds: Sequence[str], what: str) -> None:
-    """Fail fast (before computing) on an output that cannot be written."""
+def _with_label(path: Path, label: str) -> Path:
+    return path.with_name(f"{path.stem}_alpha{label}{path.suffix}")
+
+
+def _check_output(path: Path | None, kinds: Sequence[str], what: str,
+                  inputs: Sequence[Path] = ()) -> None:
+    """Fail fast (before computing) on an output that cannot or must not be written."""
     if path is None:
         return
     ext = path.suffix.lower()
     if ext not in kinds:
         raise CLIError(EXIT_USAGE, f"{path}: unknown {what} file type {ext or '(none)'!r}; "
                                    f"use one of {', '.join(k[1:].upper() for k in kinds)}")
-    folder = path.parent
+    try:
+        target = resolve_output(path)
+    except OSError as exc:
+        raise CLIError(EXIT_OUTPUT, f"{path}: cannot write there: {exc.strerror or exc}"
+                       ) from None
+    _refuse_input(path, inputs)
+    folder = target.parent
     if not folder.is_dir():
         raise CLIError(EXIT_OUTPUT, f"{path}: the folder {folder} does not exist")
     if not os.access(folder, os.W_OK):
@@ -218,6 +306,15 @@ def _check_output(path: Path | None, kinds: Sequence[str], what: str) -> None:
         _need("trimesh", "trimesh", "GLB output")
     if ext == ".png":
         _need("matplotlib", "plot", "PNG pictures")
+
+
+def _refuse_input(path: Path, inputs: Sequence[Path]) -> None:
+    """An output that is one of the input files (also through a link) is refused."""
+    for src in inputs:
+        with contextlib.suppress(OSError):
+            if os.path.samefile(path, src):
+                raise CLIError(EXIT_USAGE, f"{path}: is the input file {src}; refusing to "
+                                           "overwrite it (choose another output name)")
 
 
 def _need(module: str, extra: str, feature: str) -> None:
@@ -235,26 +332,36 @@ def _save(label: str, fn: Callable[[], Any], path: Path) -> None:
                                     f"{exc.strerror or exc}") from None
 
 
-def _load(path: Path, ui: _UI, *, what: str = "points") -> tuple[NDArray[np.float64],
-                                                                 dict[str, Any]]:
+def _load(path: Path, ui: _UI) -> tuple[NDArray[np.float64], dict[str, Any]]:
     with ui.stage("read", f"reading {path}"):
         try:
             return read_points(path)
-        except FileNotFoundError:
-            raise CLIError(EXIT_NOT_FOUND, f"{path}: no such file") from None
+        except FileNotFoundError as exc:
+            raise CLIError(EXIT_NOT_FOUND, f"{path}: {exc.strerror or 'no such file'}"
+                           ) from None
         except FileFormatError as exc:
             raise CLIError(EXIT_BAD_FILE, str(exc)) from None
         except ImportError as exc:
             raise CLIError(EXIT_MISSING, f"{path}: {exc}") from None
         except OSError as exc:
-            raise CLIError(EXIT_NOT_FOUND, f"{path}: cannot open: {exc.strerror or exc}"
-                           ) from None
+            what = ("is a symbolic link loop" if exc.errno == errno.ELOOP
+                    else f"cannot open: {exc.strerror or exc}")
+            raise CLIError(EXIT_NOT_FOUND, f"{path}: {what}") from None
 
 
-def _spectrum(points: Any, source: str, backend: str, ui: _UI) -> Any:
-    from .backends import kernel_available
-    from .shape import AlphaSpectrum
+def _downsample(points: NDArray[np.float64], voxel: AlphaRequest | None, ui: _UI
+                ) -> NDArray[np.float64]:
+    if voxel is None:
+        return points
+    size, how = resolve_alpha(voxel, points)
+    with ui.stage("voxel", f"voxel downsampling at {size:.6g}"):
+        keep = voxel_downsample(points, size)
+    ui.note(f"voxel downsampling ({how if voxel.kind != 'absolute' else f'{size:g}'}): "
+            f"{len(points)} -> {len(keep)} points")
+    return points[keep]
 
+
+def _spectrum(points: Any, source: str, backend: str, ui: _UI) -> AlphaSpectrum:
     if backend == "cgal" and not kernel_available():
         raise CLIError(EXIT_MISSING, "--backend cgal needs the compiled CGAL kernel, which is "
                                      "not built (see README: make, or --backend scipy)")
@@ -266,24 +373,31 @@ def _spectrum(points: Any, source: str, backend: str, ui: _UI) -> Any:
             raise CLIError(EXIT_BAD_DATA, f"{source}: {exc}") from None
 
 
-def _resolve_alphas(spec: Any, given: Sequence[float | str], components: int
+def _resolve_alphas(spec: AlphaSpectrum, points: NDArray[np.float64],
+                    given: Sequence[AlphaRequest], components: int, ui: _UI
                     ) -> list[tuple[float, str]]:
+    """Each requested alpha as (radius, how it was chosen); repeated values once."""
     out: list[tuple[float, str]] = []
-    for a in given:
-        if a == "auto":
-            value = spec.optimal_alpha(components)
-            out.append((value, f"auto: smallest alpha with at most {components} component(s) "
-                               "and every point on the solid"))
-        else:
-            out.append((float(a), "given"))
+    seen: set[float] = set()
+    for req in given:
+        key = "auto" if req.kind == "auto" else "alpha"
+        with ui.stage(key, "optimal alpha" if req.kind == "auto" else f"alpha {req.text}"):
+            try:
+                value, how = resolve_alpha(req, points, spectrum=spec, n_components=components)
+            except ValueError as exc:
+                raise CLIError(EXIT_BAD_DATA, str(exc)) from None
+        if value in seen:
+            ui.note(f"alpha {req.text} = {value:.17g} was already computed; skipped")
+            continue
+        seen.add(value)
+        out.append((value, how))
     return out
 
 
-def _shape_summary(shape: Any, mesh: Any | None) -> dict[str, Any]:
+def _measures(shape: Any, mesh: Any | None) -> dict[str, Any]:
     comp = shape.components
     sizes = np.bincount(comp[comp >= 0]) if (comp >= 0).any() else np.zeros(0, np.int64)
-    entry: dict[str, Any] = {
-        "alpha": shape.alpha,
+    return {
         "volume": shape.volume,
         "area": shape.area,
         "singular_area": shape.singular_area,
@@ -294,13 +408,22 @@ def _shape_summary(shape: Any, mesh: Any | None) -> dict[str, Any]:
         "betti": list(shape.betti),
         "euler_characteristic": shape.euler_characteristic,
     }
+
+
+def _mesh_summary(mesh: Any, *, checks: bool = True) -> dict[str, Any]:
+    entry: dict[str, Any] = {"n_vertices": mesh.n_vertices, "n_faces": mesh.n_faces,
+                             "n_singular_faces": int(np.count_nonzero(mesh.face_class == 1))}
+    if checks:
+        entry.update({"watertight": mesh.is_watertight, "manifold": mesh.is_manifold,
+                      "winding_consistent": mesh.is_winding_consistent,
+                      "volume": mesh.volume})
+    return entry
+
+
+def _shape_summary(shape: Any, mesh: Any | None) -> dict[str, Any]:
+    entry: dict[str, Any] = {"alpha": shape.alpha, **_measures(shape, mesh)}
     if mesh is not None:
-        entry["mesh"] = {
-            "n_vertices": mesh.n_vertices, "n_faces": mesh.n_faces,
-            "n_singular_faces": int(np.count_nonzero(mesh.face_class == 1)),
-            "watertight": mesh.is_watertight, "manifold": mesh.is_manifold,
-            "winding_consistent": mesh.is_winding_consistent, "volume": mesh.volume,
-        }
+        entry["mesh"] = _mesh_summary(mesh)
     return entry
 
 
@@ -309,98 +432,130 @@ def _fmt_sizes(sizes: Sequence[int], limit: int = 6) -> str:
     return ", ".join(s[:limit]) + (f", ... ({len(s)} in all)" if len(s) > limit else "")
 
 
-def _fmt_vols(vols: Sequence[float], limit: int = 6) -> str:
-    s = [f"{float(v):.4f}" for v in vols]
-    return ", ".join(s[:limit]) + (", ..." if len(s) > limit else "")
+def _empty_warning(spec: AlphaSpectrum, alpha: float, label: str, mode: str) -> str:
+    first = float(np.min(spec.tetrahedra.rho)) if len(spec.tetrahedra.rho) else math.inf
+    hint = (f"the first tetrahedron enters at alpha {first:.6g}" if mode == "regularized"
+            else "no triangle is in the shape yet")
+    return (f"alpha {label}: the shape is empty (0 faces; {hint}); try a larger alpha, "
+            "'auto' or a multiple of the point spacing ('3x')")
 
 
 # ============================================================================ compute
+def _compute_tiled(args: argparse.Namespace, ui: _UI) -> int:
+    try:
+        # Imported only for --tiled: the tiled front end and dask are optional (extra
+        # "tiled"); by name, so that the core never depends on that package.
+        module = importlib.import_module("alphashape3d_plugins.tiled.cli")
+        compute_tiled = module.compute_tiled
+    except ModuleNotFoundError as exc:
+        missing = exc.name or "alphashape3d_plugins.tiled"
+        what = ("the tiled backend is not part of this installation"
+                if missing.startswith("alphashape3d_plugins") else f"{missing} is not installed")
+        raise CLIError(EXIT_MISSING, f"--tiled: {what}; pip install "
+                                     '"alphashape3d-plugins[tiled]"') from None
+    except (ImportError, AttributeError) as exc:
+        raise CLIError(EXIT_MISSING, f"--tiled: {exc}; pip install "
+                                     '"alphashape3d-plugins[tiled]"') from None
+    return int(compute_tiled(args, ui))
+
+
 def cmd_compute(args: argparse.Namespace, ui: _UI) -> int:
+    if args.tiled:
+        return _compute_tiled(args, ui)
+    for opt in ("workers", "scheduler", "workdir"):
+        if getattr(args, opt) is not None:
+            raise CLIError(EXIT_USAGE, f"--{opt} needs --tiled")
+    inp = Path(args.input)
     out = Path(args.output) if args.output else None
     png = Path(args.png) if args.png else None
     report = Path(args.report) if args.report else None
-    _check_output(out, WRITE_FORMATS, "mesh")
-    _check_output(png, (".png",), "picture")
-    _check_output(report, (".json",), "report")
-    points, attrs = _load(Path(args.input), ui)
+    _check_output(out, WRITE_FORMATS, "mesh", [inp])
+    _check_output(png, (".png",), "picture", [inp])
+    _check_output(report, (".json",), "report", [inp])
+    points, attrs = _load(inp, ui)
+    points = _downsample(points, args.voxel, ui)
     spec = _spectrum(points, args.input, args.backend, ui)
-    alphas = _resolve_alphas(spec, args.alpha, args.components)
+    alphas = _resolve_alphas(spec, points, args.alpha, args.components, ui)
+    labels = _alpha_labels([a for a, _ in alphas])
     many = len(alphas) > 1
     ui.out(f"{args.input}: {spec.n_points} points ({attrs.get('format')}), backend "
            f"{spec.backend}, {len(spec.tetrahedra)} Delaunay tetrahedra")
     shapes = []
-    for alpha, source in alphas:
+    for (alpha, source), label in zip(alphas, labels, strict=True):
         shape = spec.at(alpha)
-        with ui.stage("mesh", f"mesh at alpha {alpha:g}"):
+        with ui.stage("mesh", f"mesh at alpha {label}"):
             mesh = shape.mesh(mode=args.mode, manifold=args.manifold)
-        entry = _shape_summary(shape, mesh)
-        entry["alpha_source"] = source
-        entry["mode"] = args.mode
-        entry["manifold_repair"] = args.manifold
-        if out is not None:
-            target = _with_alpha(out, alpha) if many else out
-            with ui.stage("write", f"writing {target}"):
-                _save("mesh", partial(write_mesh, target, mesh), target)
-            entry["output"] = str(target)
-        if png is not None:
-            target = _with_alpha(png, alpha) if many else png
-            from .plot import plot_shape
-
-            with ui.stage("png", f"drawing {target}"):
-                _save("picture", partial(plot_shape, mesh, target), target)
-            entry["png"] = str(target)
+        entry: dict[str, Any] = {"alpha": alpha, "alpha_source": source, "mode": args.mode,
+                                 "manifold_repair": args.manifold, "warnings": []}
+        with ui.stage("measures", f"measures at alpha {label}"):
+            if args.summary:
+                entry.update(_measures(shape, mesh))
+            entry["mesh"] = _mesh_summary(mesh, checks=args.summary)
+        if mesh.n_faces == 0:
+            text = _empty_warning(spec, alpha, label, args.mode)
+            ui.warn(text)
+            entry["warnings"].append(text)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            if out is not None:
+                target = _with_label(out, label) if many else out
+                _refuse_input(target, [inp])
+                with ui.stage("write", f"writing {target}"):
+                    _save("mesh", partial(write_mesh, target, mesh), target)
+                entry["output"] = str(target)
+            if png is not None:
+                target = _with_label(png, label) if many else png
+                _refuse_input(target, [inp])
+                with ui.stage("png", f"drawing {target}"):
+                    _save("picture", partial(plot_shape, mesh, target), target)
+                entry["png"] = str(target)
+        for w in caught:
+            ui.warn(str(w.message))
+            entry["warnings"].append(str(w.message))
         shapes.append(entry)
         m = entry["mesh"]
-        flags = ", ".join(f for f, ok in (("watertight", m["watertight"]),
-                                          ("manifold", m["manifold"])) if ok) or "open"
-        ui.out(f"alpha {alpha:g} ({source.split(':')[0]}): volume {entry['volume']:.6g}, "
-               f"area {entry['area']:.6g}, {entry['n_components']} component(s) "
-               f"[{_fmt_sizes(entry['component_sizes'])} points], {entry['n_isolated']} "
-               f"isolated, Betti {tuple(entry['betti'])}; mesh {m['n_faces']} faces, {flags}"
-               + (f" -> {entry['output']}" if "output" in entry else ""))
+        if m["n_faces"] == 0:
+            flags = "empty"
+        elif args.summary:
+            flags = ", ".join(f for f, ok in (("watertight", m["watertight"]),
+                                              ("manifold", m["manifold"])) if ok) or "open"
+        else:
+            flags = "not checked"
+        measures = (f"volume {entry['volume']:.6g}, area {entry['area']:.6g}, "
+                    f"{entry['n_components']} component(s) "
+                    f"[{_fmt_sizes(entry['component_sizes'])} points], {entry['n_isolated']} "
+                    f"isolated, Betti {tuple(entry['betti'])}; " if args.summary else "")
+        ui.out(f"alpha {label} ({source.split(':')[0]}): {measures}mesh {m['n_faces']} faces, "
+               f"{flags}" + (f" -> {entry['output']}" if "output" in entry else ""))
     if report is not None:
         data = {"tool": f"alphashape3d-plugins {__version__}", "input": args.input,
                 "format": attrs.get("format"), "n_points": spec.n_points,
                 "backend": spec.backend, "n_tetrahedra": len(spec.tetrahedra),
-                "shapes": shapes, "timings_s": dict(ui.timings)}
+                "shapes": shapes, "warnings": list(ui.warnings),
+                "timings_s": dict(ui.timings)}
         _save("report", lambda: _write_json(report, data), report)
         ui.out(f"report -> {report}")
     return EXIT_OK
 
 
 # ============================================================================ spectrum
-def _plateaus(curves: dict[str, NDArray[Any]]) -> list[dict[str, Any]]:
-    """Runs of constant component count (>= 1) over at least a factor 2 in alpha, widest
-    (in log alpha) first, at most two; the last, unbounded run is left out."""
-    a, n = curves["alpha"], curves["n_components"]
-    change = np.flatnonzero(np.diff(n) != 0) + 1
-    starts, ends = np.r_[0, change], np.r_[change, len(n)] - 1
-    runs = [{"n_components": int(n[s]), "from": float(a[s]), "to": float(a[e]),
-             "log_width": float(np.log(a[e] / a[s]))}
-            for s, e in zip(starts[:-1], ends[:-1], strict=True) if n[s] >= 1 and a[e] >= 2 * a[s]]
-    return sorted(runs, key=lambda r: -r["log_width"])[:2]
-
-
 def cmd_spectrum(args: argparse.Namespace, ui: _UI) -> int:
-    from .plot import spectrum_curves
-
+    inp = Path(args.input)
     png = Path(args.png) if args.png else None
     js = Path(args.json) if args.json else None
     crit_out = Path(args.critical) if args.critical else None
-    _check_output(png, (".png",), "picture")
-    _check_output(js, (".json",), "JSON")
-    _check_output(crit_out, (".npy", ".txt"), "critical alphas")
-    points, attrs = _load(Path(args.input), ui)
+    _check_output(png, (".png",), "picture", [inp])
+    _check_output(js, (".json",), "JSON", [inp])
+    _check_output(crit_out, (".npy", ".txt"), "critical alphas", [inp])
+    points, attrs = _load(inp, ui)
+    points = _downsample(points, args.voxel, ui)
     spec = _spectrum(points, args.input, args.backend, ui)
+    with ui.stage("suggested", "suggested alphas"):
+        suggested = suggested_alphas(spec)
     with ui.stage("curves", "spectrum curves"):
-        suggested = {
-            "optimal_1_component": spec.optimal_alpha(1),
-            "all_points_on_shape": spec.alpha_enclosing_all(),
-            "convex_hull": float(np.max(spec.tetrahedra.rho)),
-        }
         curves = spectrum_curves(spec, samples=args.samples,
                                  alphas=[suggested["optimal_1_component"]])
-        plateaus = _plateaus(curves)
+        runs = plateaus(curves)
     crit = spec.critical_alphas
     ui.out(f"{args.input}: {spec.n_points} points, {len(crit)} critical alphas from "
            f"{crit[0]:.6g} to {crit[-1]:.6g}")
@@ -409,7 +564,7 @@ def cmd_spectrum(args: argparse.Namespace, ui: _UI) -> int:
            "component and no point left out (CGAL's optimal alpha)")
     ui.out(f"  {suggested['all_points_on_shape']:.6g}  smallest alpha with no isolated or "
            "singular point")
-    for r in plateaus:
+    for r in runs:
         ui.out(f"  {math.sqrt(r['from'] * r['to']):.6g}  middle of the widest plateau of "
                f"{r['n_components']} component(s): alpha {r['from']:.4g} .. {r['to']:.4g}")
     ui.out(f"  {suggested['convex_hull']:.6g}  above this the shape is the convex hull")
@@ -424,7 +579,7 @@ def cmd_spectrum(args: argparse.Namespace, ui: _UI) -> int:
         data = {"tool": f"alphashape3d-plugins {__version__}", "input": args.input,
                 "n_points": spec.n_points, "backend": spec.backend,
                 "critical_alphas": {"count": len(crit), "min": crit[0], "max": crit[-1]},
-                "suggested": suggested, "plateaus": plateaus,
+                "suggested": suggested, "plateaus": runs,
                 "curves": {"alpha": a, "volume": curves["volume"],
                            "n_components": curves["n_components"],
                            "betti": curves["betti"]},
@@ -434,16 +589,14 @@ def cmd_spectrum(args: argparse.Namespace, ui: _UI) -> int:
     if crit_out is not None:
         def dump() -> None:
             if crit_out.suffix.lower() == ".npy":
-                with _atomic(crit_out, "wb") as fh:
+                with atomic_write(crit_out, "wb") as fh:
                     np.save(fh, np.asarray(crit))
             else:
-                with _atomic(crit_out, "w") as fh:
+                with atomic_write(crit_out, "w") as fh:
                     fh.write("\n".join(f"{v:.17g}" for v in crit.tolist()) + "\n")
         _save("critical alphas", dump, crit_out)
         ui.out(f"critical alphas -> {crit_out}")
     if png is not None:
-        from .plot import plot_spectrum
-
         marks = {"optimal": suggested["optimal_1_component"]}
         with ui.stage("png", f"drawing {png}"):
             _save("picture", lambda: plot_spectrum(spec, png, marks=marks,
@@ -454,12 +607,13 @@ def cmd_spectrum(args: argparse.Namespace, ui: _UI) -> int:
 
 # ============================================================================ contains
 def cmd_contains(args: argparse.Namespace, ui: _UI) -> int:
+    src, qfile = Path(args.shape_input), Path(args.queries)
     out = Path(args.output) if args.output else None
-    _check_output(out, (".csv", ".txt", ".xyz", ".npy"), "result")
-    points, _ = _load(Path(args.shape_input), ui)
-    queries, _ = _load(Path(args.queries), ui)
+    _check_output(out, POINT_WRITE_FORMATS, "result", [src, qfile])
+    points, _ = _load(src, ui)
+    queries, _ = _load(qfile, ui)
     spec = _spectrum(points, args.shape_input, args.backend, ui)
-    alpha, _source = _resolve_alphas(spec, [args.alpha], 1)[0]
+    alpha, _source = _resolve_alphas(spec, points, [args.alpha], 1, ui)[0]
     shape = spec.at(alpha)
     with ui.stage("locate", f"locating {len(queries)} query points"):
         try:
@@ -479,20 +633,6 @@ def cmd_contains(args: argparse.Namespace, ui: _UI) -> int:
 
 
 # ============================================================================ demo
-def _demo_points(args: argparse.Namespace, ui: _UI) -> tuple[NDArray[np.float64], str]:
-    if args.points:
-        pts, _ = _load(Path(args.points), ui)
-        return pts, f"points from {args.points}"
-    from .rcompat import rtorus
-
-    n = args.n
-    t1 = rtorus(n, 0.5, 2.0, seed=args.seed)
-    t2 = rtorus(n, 0.5, 2.0, ct=(2.0, 0.0, 0.0), rotx=math.pi / 3, seed=args.seed + 1)
-    return np.vstack([t1, t2]), (f"two linked solid tori (R = 2, r = 0.5; the second centred at "
-                                 f"(2, 0, 0), rotated pi/3 about x), {n} points each, "
-                                 f"seeds {args.seed} and {args.seed + 1}")
-
-
 def cmd_demo(args: argparse.Namespace, ui: _UI) -> int:
     outdir = Path(args.out)
     try:
@@ -507,27 +647,31 @@ def cmd_demo(args: argparse.Namespace, ui: _UI) -> int:
         except ImportError as exc:
             ui.note(f"pictures skipped: {exc}")
             pictures = False
-    points, what = _demo_points(args, ui)
+    if args.points:
+        points, _ = _load(Path(args.points), ui)
+        what = f"points from {args.points}"
+    else:
+        points, what = demo.sample_tori(args.n, seed=args.seed)
     spec = _spectrum(points, "demo points", args.backend, ui)
     written: list[Path] = []
-    _save("points", lambda: write_points(outdir / "points.npy", points), outdir / "points.npy")
-    written.append(outdir / "points.npy")
+    line = demo.membership_line()
+    for name, rows in (("points.npy", points), ("line.csv", line)):
+        target = outdir / name
+        _save("points", partial(write_points, target, rows), target)
+        written.append(target)
 
-    x = np.linspace(*LINE_X, LINE_N)
-    line = np.c_[x, -x, np.zeros(LINE_N)]
     results: dict[float, dict[str, Any]] = {}
     shapes = []
-    for alpha in DEMO_ALPHAS:
+    for alpha in demo.DEMO_ALPHAS:
         shape = spec.at(alpha)
         shapes.append(shape)
         with ui.stage("mesh", f"mesh at alpha {alpha:g}"):
             mesh = shape.mesh()
-        entry = _shape_summary(shape, mesh)
-        entry["line_inside"] = shape.contains(line)
+        with ui.stage("measures", f"measures at alpha {alpha:g}"):
+            entry = _shape_summary(shape, mesh)
+            entry["line_inside"] = shape.contains(line)
         ply, off = outdir / f"shape_alpha{alpha:g}.ply", outdir / f"shape_alpha{alpha:g}.off"
         with ui.stage("write", f"writing meshes at alpha {alpha:g}"):
-            from .io import write_off, write_ply
-
             _save("mesh", partial(write_ply, ply, mesh), ply)
             _save("mesh", partial(write_off, off, shape.mesh(mode="general", manifold=False)),
                   off)
@@ -535,33 +679,32 @@ def cmd_demo(args: argparse.Namespace, ui: _UI) -> int:
         entry["files"] = {"ply": ply, "off": off}
         results[alpha] = entry
 
-    _demo_print(ui, what, spec, results)
+    for text in demo.comparison_lines(what, spec.n_points, spec.backend, results):
+        ui.out(text)
     if pictures:
-        from .plot import plot_membership, plot_shape, plot_spectrum
-
         with ui.stage("png", "drawing the pictures"):
-            for alpha, shape in zip(DEMO_ALPHAS, shapes, strict=True):
+            for alpha, shape in zip(demo.DEMO_ALPHAS, shapes, strict=True):
                 target = outdir / f"shape_alpha{alpha:g}.png"
                 _save("picture", partial(plot_shape, shape, target), target)
                 written.append(target)
             target = outdir / "line_membership.png"
             _save("picture", lambda: plot_membership(
-                shapes, line, [results[a]["line_inside"] for a in DEMO_ALPHAS], target,
-                elev=60, title=f"{LINE_N} points on the line y = -x, z = 0 "
-                               f"(x from {LINE_X[0]} to {LINE_X[1]})"), target)
+                shapes, line, [results[a]["line_inside"] for a in demo.DEMO_ALPHAS], target,
+                elev=60, title=f"{demo.LINE_N} points on the line y = -x, z = 0 "
+                               f"(x from {demo.LINE_X[0]} to {demo.LINE_X[1]})"), target)
             written.append(target)
             target = outdir / "spectrum.png"
             _save("picture", lambda: plot_spectrum(
-                spec, target, marks={f"{a:g}": a for a in DEMO_ALPHAS},
+                spec, target, marks={f"{a:g}": a for a in demo.DEMO_ALPHAS},
                 title=f"alpha spectrum of the two tori ({spec.n_points} points)"), target)
             written.append(target)
     report = outdir / "report.json"
-    data = {"tool": f"alphashape3d-plugins {__version__}", "points": what,
+    data: dict[str, Any] = {"tool": f"alphashape3d-plugins {__version__}", "points": what,
             "n_points": spec.n_points, "backend": spec.backend,
-            "line": {"x_from": LINE_X[0], "x_to": LINE_X[1], "n": LINE_N,
-                     "equation": "y = -x, z = 0"},
-            "shapes": [results[a] for a in DEMO_ALPHAS], "paper": PAPER,
-            "r_reference": R_REFERENCE, "timings_s": dict(ui.timings)}
+            "line": {"x_from": demo.LINE_X[0], "x_to": demo.LINE_X[1], "n": demo.LINE_N,
+                     "equation": "y = -x, z = 0", "file": "line.csv"},
+            "shapes": [results[a] for a in demo.DEMO_ALPHAS], "paper": demo.PAPER,
+            "r_reference": demo.R_REFERENCE, "timings_s": dict(ui.timings)}
     _save("report", lambda: _write_json(report, data), report)
     written.append(report)
     ui.out("")
@@ -571,48 +714,6 @@ def cmd_demo(args: argparse.Namespace, ui: _UI) -> int:
     ui.out(f"next: alphashape3d compute {outdir / 'points.npy'} --alpha 0.3 -o shape.ply "
            "--report report.json")
     return EXIT_OK
-
-
-def _demo_print(ui: _UI, what: str, spec: Any, results: dict[float, dict[str, Any]]) -> None:
-    ui.out("The paper's example (Lafarge et al., J. Stat. Softw. 56(4), 2014):")
-    ui.out(f"  {what}; {spec.n_points} points, backend {spec.backend}")
-    ui.out("")
-    ui.out(f"  {'':34}{'paper':>10}{'R, R sample*':>16}{'ours':>12}")
-
-    def row(label: str, paper: Any, r: Any, ours: Any) -> None:
-        ui.out(f"  {label:34}{paper:>10}{r:>16}{ours:>12}")
-
-    for a in DEMO_ALPHAS:
-        e = results[a]
-        row(f"volume, alpha {a:g}", f"{PAPER['volume'][a]:.2f}",
-            f"{R_REFERENCE['volume'][a]:.4f}", f"{e['volume']:.4f}")
-    for a in DEMO_ALPHAS:
-        e = results[a]
-        row(f"components, alpha {a:g}", PAPER["n_components"][a],
-            R_REFERENCE["n_components"][a], e["n_components"])
-    ui.out("")
-    for a in DEMO_ALPHAS:
-        e = results[a]
-        ui.out(f"  alpha {a:g}: component sizes {_fmt_sizes(e['component_sizes'])} "
-               f"(paper: {_fmt_sizes(PAPER['component_sizes'][a])}); volume by component "
-               f"{_fmt_vols(e['volume_by_component'])} (R on its sample: "
-               f"{_fmt_vols(R_REFERENCE['volume_by_component'][a])})")
-        b = e["betti"]
-        m = e["mesh"]
-        ui.out(f"    Betti numbers (b0, b1, b2) = ({b[0]}, {b[1]}, {b[2]}): {b[0]} piece(s), "
-               f"{b[1]} tunnel(s), {b[2]} cavit{'y' if b[2] == 1 else 'ies'}; mesh "
-               f"{m['n_faces']} faces, {'closed' if m['watertight'] else 'open'}")
-    ui.out("")
-    ui.out(f"  membership of {LINE_N} points on the line y = -x, z = 0, x from {LINE_X[0]} to "
-           f"{LINE_X[1]} (the paper's Figure 7; # inside, . outside):")
-    for a in DEMO_ALPHAS:
-        ins = results[a]["line_inside"]
-        ui.out(f"    alpha {a:g}: {''.join(np.where(ins, '#', '.').tolist())}  "
-               f"{int(ins.sum())} inside")
-    exact = 2 * (2 * math.pi**2 * 2.0 * 0.5**2)
-    ui.out("")
-    ui.out(f"  * R alphashape3d 1.3.2 on its own sample of the same model; other samples differ "
-           f"by about 0.1 in volume. The solid tori themselves hold {exact:.3f}.")
 
 
 # ============================================================================ parser
@@ -630,6 +731,10 @@ def build_parser() -> argparse.ArgumentParser:
     backend = argparse.ArgumentParser(add_help=False)
     backend.add_argument("--backend", choices=("auto", "scipy", "cgal"), default="auto",
                          help="triangulation backend (default: auto = CGAL kernel if built)")
+    voxel = argparse.ArgumentParser(add_help=False)
+    voxel.add_argument("--voxel", type=_length_arg, metavar="SIZE",
+                       help="keep one point per voxel of this side first (a length, or "
+                            "'0.5x' spacings, or '0.5%%' of the diagonal)")
 
     codes = "\n".join(f"  {k:>3}  {v}" for k, v in EXIT_CODES.items())
     readable = ", ".join(sorted({e[1:].upper() for e in READ_FORMATS}))
@@ -648,12 +753,13 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the paper's two linked tori, with pictures",
                        description="Reproduce the paper's example: two linked solid tori "
                                    "(R = 2, r = 0.5), alphas 0.3 and 0.5. Prints the paper's "
-                                   "and R's numbers beside ours; writes meshes (PLY, OFF), "
-                                   "pictures (PNG) and report.json.")
+                                   "and R's numbers beside ours; writes the points "
+                                   "(points.npy), the query line (line.csv), meshes (PLY, "
+                                   "OFF), pictures (PNG) and report.json.")
     p.add_argument("--out", default="alphashape3d-demo", help="output folder "
                    "(default: alphashape3d-demo)")
-    p.add_argument("--seed", type=int, default=1, help="seed of the first torus; the second "
-                   "uses seed + 1 (default: 1)")
+    p.add_argument("--seed", type=_nonneg_int, default=1, help="seed (>= 0) of the first "
+                   "torus; the second uses seed + 1 (default: 1)")
     p.add_argument("--n", type=_positive_int, default=2000, help="points per torus "
                    "(default: 2000)")
     p.add_argument("--points", help="use the points of this file instead of sampling "
@@ -661,16 +767,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-png", action="store_true", help="skip the pictures")
     p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser("compute", parents=[common, backend],
+    p = sub.add_parser("compute", parents=[common, backend, voxel],
                        help="alpha shape(s) of a point file: mesh, report, picture",
-                       description="Compute the alpha shape of INPUT at one or more alphas "
-                                   "(radii), or at 'auto' (the smallest alpha with at most "
-                                   "--components solid components and every point on it).",
+                       description="Compute the alpha shape of INPUT at one or more alphas: "
+                                   "radii (0.3), 'auto' (the smallest alpha with at most "
+                                   "--components solid components and every point on it), "
+                                   "multiples of the median nearest-neighbour spacing (3x) or "
+                                   "percentages of the bounding-box diagonal (1%%, as "
+                                   "MeshLab).",
                        epilog="With several alphas, outputs get _alpha<A> before the "
-                              "extension.")
+                              "extension (A as %g, or in full where %g would make two names "
+                              "alike).")
     p.add_argument("input", help=f"point cloud or mesh file ({readable})")
     p.add_argument("--alpha", "-a", nargs="+", type=_alpha_arg, required=True, metavar="A",
-                   help="radius (radii), or 'auto'")
+                   help="radius (radii), 'auto', '3x' (spacings) or '1%%' (of the diagonal)")
     p.add_argument("--components", "-k", type=_positive_int, default=1,
                    help="components wanted for --alpha auto (default: 1)")
     p.add_argument("-o", "--output", help="mesh file to write (PLY, OFF, OBJ, STL, GLB)")
@@ -679,11 +789,26 @@ def build_parser() -> argparse.ArgumentParser:
                         "singular triangles")
     p.add_argument("--manifold", action=argparse.BooleanOptionalAction, default=True,
                    help="split non-manifold edges and vertices (default: on)")
-    p.add_argument("--report", help="JSON report: measures, mesh flags, timings")
+    p.add_argument("--summary", action=argparse.BooleanOptionalAction, default=True,
+                   help="measure each shape (volume, area, components, Betti numbers, mesh "
+                        "checks) for stdout and the report; --no-summary writes the meshes "
+                        "only (default: on)")
+    p.add_argument("--report", help="JSON report: measures, mesh flags, warnings, timings")
     p.add_argument("--png", help="picture of the shape, coloured by component")
+    # Mesh-output options of other helpers go here (e.g. --color-by-component: vertex and
+    # face colours by component, passed through to the mesh writers).
+    tiled = p.add_argument_group("tiled computation (out of core, on Dask; extra 'tiled')")
+    tiled.add_argument("--tiled", action="store_true",
+                       help="compute tile by tile (alphashape3d_plugins.tiled)")
+    tiled.add_argument("--workers", type=_positive_int, metavar="N",
+                       help="local Dask workers (with --tiled)")
+    tiled.add_argument("--scheduler", metavar="ADDRESS",
+                       help="address of a running Dask scheduler (with --tiled)")
+    tiled.add_argument("--workdir", metavar="DIR",
+                       help="folder for the tiles' intermediate files (with --tiled)")
     p.set_defaults(func=cmd_compute)
 
-    p = sub.add_parser("spectrum", parents=[common, backend],
+    p = sub.add_parser("spectrum", parents=[common, backend, voxel],
                        help="curves against alpha, critical and suggested alphas",
                        description="Volume, number of components and Betti numbers against "
                                    "alpha; the critical alphas and suggested alphas.")
@@ -703,7 +828,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("shape_input", metavar="SHAPE_INPUT", help="points that define the shape")
     p.add_argument("queries", metavar="QUERIES", help="query points file")
     p.add_argument("--alpha", "-a", type=_alpha_arg, required=True, metavar="A",
-                   help="radius, or 'auto'")
+                   help="radius, 'auto', '3x' or '1%%'")
     p.add_argument("-o", "--output", help="write x, y, z, inside (CSV, TXT, XYZ or NPY)")
     p.set_defaults(func=cmd_contains)
     return parser

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from alphashape3d_plugins import AlphaSpectrum, TriangleMesh, cli
+from alphashape3d_plugins import demo as ashdemo
 from alphashape3d_plugins.io import read_points, write_mesh, write_points
 
 from .conftest import ROOT, TORI
@@ -66,7 +67,7 @@ def test_demo_numbers(demo: tuple[int, str, Path]) -> None:
     assert s05["n_components"] == 1 and s05["component_sizes"] == [4000]
     assert s03["betti"][0] == 2 and s03["mesh"]["watertight"]
     assert np.isclose(sum(s03["volume_by_component"]), s03["volume"])
-    assert len(s03["line_inside"]) == cli.LINE_N and any(s03["line_inside"])
+    assert len(s03["line_inside"]) == ashdemo.LINE_N and any(s03["line_inside"])
     # printed beside the paper's and R's numbers
     assert "14.76" in out and "14.6802" in out and f"{s03['volume']:.4f}" in out
     assert "y = -x, z = 0" in out
