@@ -369,3 +369,382 @@ def test_empty_mesh_writes(tmp_path: Path) -> None:
         assert out.stat().st_size > 0
         with pytest.raises(FileFormatError):  # no points to read back: a clear error
             read_points(out)
+
+
+# ============================================================================ issue 13: files
+# ----------------------------------------------------------------------------- text headers
+HEADERLESS = np.array([[0.1, 0.2, 0.3], [1.5, -2.0, 3e-5], [4.0, 5.0, 6.0], [7, 8, 9.25]])
+
+
+def _rows(pts: np.ndarray, sep: str, quote: str = "") -> str:
+    return "".join(sep.join(f"{quote}{float(v)!r}{quote}" for v in row) + "\n" for row in pts)
+
+
+@pytest.mark.parametrize("ext,sep", [(".csv", ","), (".txt", " "), (".xyz", "\t"),
+                                     (".csv", ";")])
+@pytest.mark.parametrize("variant", ["plain", "bom", "quoted", "bom+quoted", "crlf"])
+def test_first_row_is_data_unless_it_cannot_be_numbers(tmp_path: Path, ext: str, sep: str,
+                                                        variant: str) -> None:
+    """BOM (Excel's CSV UTF-8), quoted numbers, CRLF: the first point is never dropped."""
+    text = _rows(HEADERLESS, sep, '"' if "quoted" in variant else "")
+    if variant == "crlf":
+        text = text.replace("\n", "\r\n")
+    data = text.encode()
+    if "bom" in variant:
+        data = b"\xef\xbb\xbf" + data
+    f = tmp_path / f"p{ext}"
+    f.write_bytes(data)
+    pts, _ = read_points(f)
+    np.testing.assert_array_equal(pts, HEADERLESS)
+
+
+@pytest.mark.parametrize("spelling", ["inf", "Infinity", "-infinity", "+INF", "nan", "NaN",
+                                      "-nan"])
+def test_non_finite_first_row_is_data_not_header(tmp_path: Path, spelling: str) -> None:
+    f = tmp_path / "p.xyz"
+    f.write_text(f"{spelling} 0 0\n" + _rows(HEADERLESS, " "))
+    pts, _ = read_points(f)
+    assert len(pts) == len(HEADERLESS) + 1 and not np.isfinite(pts[0, 0])
+    np.testing.assert_array_equal(pts[1:], HEADERLESS)
+
+
+@pytest.mark.parametrize("header", ["x,y,z", '"x","y","z"', "\ufeffX,Y,Z", "id,z,y,x"])
+def test_real_headers_still_name_columns(tmp_path: Path, header: str) -> None:
+    f = tmp_path / "p.csv"
+    cols = 4 if header.startswith("id") else 3
+    body = HEADERLESS if cols == 3 else np.c_[np.arange(4), HEADERLESS[:, ::-1]]
+    f.write_text(header + "\n" + _rows(body, ","), encoding="utf-8")
+    pts, _ = read_points(f)
+    np.testing.assert_array_equal(pts, HEADERLESS)
+
+
+@pytest.mark.parametrize("cell", ["1_0", "0x10", "1,5.0"])
+def test_not_numbers_are_refused_not_skipped(tmp_path: Path, cell: str) -> None:
+    f = tmp_path / "p.xyz"
+    f.write_text("0 0 0\n" + f"{cell} 2 3\n")
+    with pytest.raises(FileFormatError, match="could not convert|not a number"):
+        read_points(f)
+
+
+def test_is_number_is_stricter_than_float() -> None:
+    from alphashape3d_plugins.io.text import is_number
+
+    assert float("1_0") == 10.0  # the trap
+    assert not is_number("1_0") and is_number("1e-3") and is_number('"0.5"')
+    assert is_number("-Infinity") and not is_number("x") and not is_number("")
+
+
+# ----------------------------------------------------------------------------- .pts
+@pytest.mark.parametrize("count_line", [True, False])
+@pytest.mark.parametrize("width", [3, 4, 6, 7])
+def test_pts_files(tmp_path: Path, count_line: bool, width: int) -> None:
+    rng = np.random.default_rng(width)
+    pts = rng.uniform(-5, 5, (30, 3)).round(4)
+    extra = {3: np.empty((30, 0)), 4: rng.integers(-2048, 2047, (30, 1)),
+             6: rng.integers(0, 256, (30, 3)), 7: np.c_[rng.integers(-2048, 2047, (30, 1)),
+                                                       rng.integers(0, 256, (30, 3))]}[width]
+    rows = np.c_[pts, extra]
+    f = tmp_path / "scan.pts"
+    f.write_text((f"{len(rows)}\n" if count_line else "")
+                 + "".join(" ".join(f"{v:g}" for v in r) + "\n" for r in rows))
+    back, a = read_points(f)
+    np.testing.assert_array_equal(back, pts)
+    if width in (4, 7):
+        np.testing.assert_array_equal(a["intensity"], extra[:, 0])
+    if width >= 6:
+        np.testing.assert_allclose(a["colors"] * 255, extra[:, -3:])
+
+
+def test_pts_with_several_scans(tmp_path: Path) -> None:
+    f = tmp_path / "two.pts"
+    f.write_text("2\n0 0 0 1\n1 0 0 2\n3\n0 1 0 3\n0 0 1 4\n1 1 1 5\n")
+    pts, a = read_points(f)
+    assert pts.shape == (5, 3)
+    np.testing.assert_array_equal(a["intensity"], [1, 2, 3, 4, 5])
+
+
+# ----------------------------------------------------------------------------- chunking
+@pytest.mark.parametrize("ext", [".xyz", ".csv", ".off", ".obj", ".ply-ascii", ".stl-ascii",
+                                 ".pts"])
+def test_bounded_chunks_give_the_same_result(tmp_path: Path, ext: str,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Chunks and batches cut lines anywhere: the result is that of one big read."""
+    from alphashape3d_plugins.io import _common
+
+    rng = np.random.default_rng(5)
+    pts = rng.normal(size=(60, 3))
+    faces = rng.integers(0, 60, (40, 3))
+    f = tmp_path / ("m" + ext.split("-")[0])
+    if ext == ".ply-ascii":
+        f.write_text("ply\nformat ascii 1.0\nelement vertex 60\nproperty double x\n"
+                     "property double y\nproperty double z\nelement face 40\n"
+                     "property list uchar int vertex_indices\nend_header\n"
+                     + _rows(pts, " ") + "".join(f"3 {a} {b} {c}\n" for a, b, c in faces))
+    elif ext == ".stl-ascii":
+        f.write_text("solid s\n" + "".join(
+            " facet normal 0 0 1\n  outer loop\n" + "".join(
+                f"   vertex {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in pts[t]) +
+            "  endloop\n endfacet\n" for t in faces) + "endsolid s\n")
+    elif ext == ".pts":
+        f.write_text("60\n" + _rows(pts, " "))
+    elif ext in (".off", ".obj"):
+        write_mesh(f, TriangleMesh(pts, faces))
+    else:
+        write_points(f, pts)
+    whole_pts, whole = read_points(f)
+    monkeypatch.setattr(_common, "CHUNK_BYTES", 7)
+    monkeypatch.setattr(_common, "BATCH_LINES", 3)
+    small_pts, small = read_points(f)
+    np.testing.assert_array_equal(small_pts, whole_pts)
+    assert small.keys() == whole.keys()
+    if "faces" in whole:
+        np.testing.assert_array_equal(small["faces"], whole["faces"])
+    if ext not in (".stl-ascii",):
+        np.testing.assert_array_equal(whole_pts, pts)
+
+
+# ----------------------------------------------------------------------------- sparse files
+_RSS_SCRIPT = """
+import resource, sys, time
+from alphashape3d_plugins.io import FileFormatError, read_points
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+t = time.perf_counter()
+try:
+    read_points(sys.argv[1])
+    outcome = "read"
+except FileFormatError as exc:
+    outcome = "refused: " + str(exc)
+took = time.perf_counter() - t
+grown = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base
+print(grown, took)
+print(outcome)
+"""
+
+_SPARSE = {
+    "hole.xyz": b"0 0 0\n1 0 0\n0 1 0\n",
+    "hole.csv": b"x,y,z\n0,0,0\n",
+    "hole.pts": b"1000000\n0 0 0 1\n",
+    "hole.obj": b"v 0 0 0\nv 1 0 0\n",
+    "hole_ascii.ply": (b"ply\nformat ascii 1.0\nelement vertex 100000000\nproperty float x\n"
+                       b"property float y\nproperty float z\nend_header\n0 0 0\n"),
+    "hole_binary.ply": (b"ply\nformat binary_little_endian 1.0\nelement vertex 900000000\n"
+                        b"property double x\nproperty double y\nproperty double z\n"
+                        b"end_header\n"),
+    "hole.off": b"OFF\n100000000 0 0\n0 0 0\n",
+    "hole.stl": b"solid big\n facet normal 0 0 1\n",
+    "zeros.xyz": b"",
+}
+
+
+@pytest.mark.parametrize("name", sorted(_SPARSE))
+def test_2gb_sparse_file_is_refused_from_its_first_bytes(tmp_path: Path, name: str) -> None:
+    import subprocess
+    import sys
+
+    f = tmp_path / name
+    with open(f, "wb") as fh:
+        fh.write(_SPARSE[name])
+        fh.truncate(2 * 1024**3)  # a 2 GiB file that takes no disk: the rest reads as zeros
+    res = subprocess.run([sys.executable, "-c", _RSS_SCRIPT, str(f)], capture_output=True,
+                         text=True, timeout=120, env=dict(os.environ))
+    assert res.returncode == 0, res.stderr
+    first, outcome = res.stdout.strip().splitlines()
+    grown_kib, took = float(first.split()[0]), float(first.split()[1])
+    assert outcome.startswith("refused"), outcome
+    assert grown_kib < 200 * 1024, f"{grown_kib / 1024:.0f} MiB to refuse {name}"  # not 2 GiB
+    assert took < 30
+
+
+# ----------------------------------------------------------------------------- empty meshes
+@pytest.mark.parametrize("ext", [".ply", ".off", ".obj", ".stl"])
+def test_every_written_file_reads_back_even_empty(tmp_path: Path, ext: str) -> None:
+    from alphashape3d_plugins.io import read_mesh
+
+    empty = TriangleMesh(np.empty((0, 3)), np.empty((0, 3), dtype=int))
+    back = read_mesh(write_mesh(tmp_path / f"e{ext}", empty))
+    assert back.n_vertices == 0 and back.n_faces == 0
+    full = read_mesh(write_mesh(tmp_path / f"t{ext}", tetra()))
+    assert full.n_faces == 4
+    if ext != ".stl":
+        np.testing.assert_array_equal(full.faces, tetra().faces)
+
+
+def test_read_mesh_keeps_ply_attributes(tmp_path: Path, shape_mesh: TriangleMesh) -> None:
+    from alphashape3d_plugins.io import read_mesh
+
+    back = read_mesh(aio.write_ply(tmp_path / "m.ply", shape_mesh))
+    for name in ("vertices", "faces", "face_class", "face_alpha", "face_component",
+                 "vertex_component", "vertex_ids"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(shape_mesh, name))
+
+
+# ----------------------------------------------------------------------------- STL float32
+def test_stl_warns_when_float32_merges_vertices(tmp_path: Path) -> None:
+    import warnings
+
+    m = tetra()
+    v = np.vstack([m.vertices, m.vertices[1] + [1e-12, 0, 0]])
+    near = TriangleMesh(v, np.vstack([m.faces, [[0, 4, 2]]]))
+    with pytest.warns(UserWarning, match="float32"):
+        aio.write_stl(tmp_path / "near.stl", near)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        aio.write_stl(tmp_path / "ok.stl", m)  # float32-exact: silent
+
+
+# ----------------------------------------------------------------------------- atomic writes
+def test_overwrite_keeps_the_destination_mode(tmp_path: Path) -> None:
+    for mode in (0o600, 0o640, 0o604):
+        target = tmp_path / f"m{mode:o}.ply"
+        target.write_bytes(b"old")
+        target.chmod(mode)
+        write_mesh(target, tetra())
+        assert target.stat().st_mode & 0o777 == mode
+        assert read_points(target)[0].shape == (4, 3)
+
+
+def test_no_umask_change_and_fsync_of_file_and_folder(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    import stat
+
+    from alphashape3d_plugins.util import files
+
+    def no_umask(mask: int) -> int:
+        raise AssertionError("os.umask is process-wide: never called during a write")
+
+    synced: list[str] = []
+    real_fsync = os.fsync
+
+    def fsync(fd: int) -> None:
+        synced.append("dir" if stat.S_ISDIR(os.fstat(fd).st_mode) else "file")
+        real_fsync(fd)
+
+    monkeypatch.setattr(files.os, "umask", no_umask)
+    monkeypatch.setattr(files.os, "fsync", fsync)
+    aio.write_off(tmp_path / "a.off", tetra())
+    assert synced == ["file", "dir"]
+
+
+def test_symlink_output_is_followed(tmp_path: Path) -> None:
+    real = tmp_path / "data" / "real.ply"
+    real.parent.mkdir()
+    real.write_bytes(b"old")
+    link = tmp_path / "link.ply"
+    link.symlink_to(real)
+    write_mesh(link, tetra())
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert read_points(real)[1]["faces"].shape == (4, 3)
+    assert not list(real.parent.glob(".*.part")) and not list(tmp_path.glob(".*.part"))
+    dangling = tmp_path / "dangling.off"
+    dangling.symlink_to(tmp_path / "data" / "new.off")
+    write_mesh(dangling, tetra())
+    assert (tmp_path / "data" / "new.off").exists() and dangling.is_symlink()
+
+
+def test_symlink_loop_output_and_input(tmp_path: Path) -> None:
+    import errno
+
+    a, b = tmp_path / "a.ply", tmp_path / "b.ply"
+    a.symlink_to(b)
+    b.symlink_to(a)
+    with pytest.raises(OSError) as out_err:
+        write_mesh(a, tetra())
+    assert out_err.value.errno == errno.ELOOP
+    with pytest.raises(OSError) as in_err:
+        read_points(a)
+    assert in_err.value.errno == errno.ELOOP and "loop" in str(in_err.value)
+    assert not isinstance(in_err.value, FileNotFoundError)
+    broken = tmp_path / "broken.ply"
+    broken.symlink_to(tmp_path / "nowhere.ply")
+    with pytest.raises(FileNotFoundError, match="broken symbolic link"):
+        read_points(broken)
+
+
+def test_temporary_file_is_named_recognisably(tmp_path: Path) -> None:
+    import re
+
+    from alphashape3d_plugins.util.files import PART_GLOB, atomic_write
+
+    target = tmp_path / "out.ply"
+    with atomic_write(target, "wb") as fh:
+        fh.write(b"x")
+        parts = list(tmp_path.glob(PART_GLOB))
+        assert len(parts) == 1
+        assert re.fullmatch(r"\.out\.ply\.alphashape3d-[0-9a-f]{8}\.part", parts[0].name)
+    assert not list(tmp_path.glob(PART_GLOB)) and target.read_bytes() == b"x"
+
+
+@pytest.mark.parametrize("error", [RuntimeError, KeyboardInterrupt, OSError])
+def test_no_part_file_after_a_python_level_failure(tmp_path: Path, error: type) -> None:
+    from alphashape3d_plugins.util.files import atomic_write
+
+    target = tmp_path / "t.off"
+    target.write_text("old")
+    with pytest.raises(error), atomic_write(target, "w") as fh:
+        fh.write("partial")
+        raise error("boom")
+    assert target.read_text() == "old" and os.listdir(tmp_path) == ["t.off"]
+
+
+def test_stale_parts_are_cleaned_only_when_safe(tmp_path: Path) -> None:
+    import fcntl
+
+    from alphashape3d_plugins.util.files import STALE_AFTER_S, atomic_write
+
+    old = time.time() - STALE_AFTER_S - 60
+    stale = tmp_path / ".x.ply.alphashape3d-0123abcd.part"
+    locked = tmp_path / ".y.ply.alphashape3d-89abcdef.part"
+    fresh = tmp_path / ".z.ply.alphashape3d-00000000.part"
+    foreign = tmp_path / ".x.ply.1234.part"  # not ours: never touched
+    for p in (stale, locked, fresh, foreign):
+        p.write_bytes(b"junk")
+    for p in (stale, locked, foreign):
+        os.utime(p, (old, old))
+    with open(locked, "rb+") as held:
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
+        with atomic_write(tmp_path / "new.ply") as fh:
+            fh.write(b"x")
+    left = sorted(p.name for p in tmp_path.iterdir())
+    assert stale.name not in left
+    assert {locked.name, fresh.name, foreign.name, "new.ply"} == set(left)
+
+
+def test_concurrent_writes_from_threads(tmp_path: Path) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    def job(i: int) -> int:
+        target = tmp_path / f"m{i}.ply"
+        if i % 2:
+            target.write_bytes(b"old")
+            target.chmod(0o600)
+        write_mesh(target, tetra())
+        return target.stat().st_mode & 0o777
+
+    with ThreadPoolExecutor(4) as pool:
+        modes = list(pool.map(job, range(16)))
+    mask = os.umask(0)
+    os.umask(mask)
+    assert all(m == (0o600 if i % 2 else 0o666 & ~mask) for i, m in enumerate(modes))
+    assert not list(tmp_path.glob(".*.part"))
+
+
+# ----------------------------------------------------------------------------- registry
+def test_registry_dispatch_and_register(tmp_path: Path) -> None:
+    from alphashape3d_plugins.io import FORMATS, READ_FORMATS, FileFormat, register
+
+    for fmt in FORMATS.values():
+        assert fmt.extensions and all(e.startswith(".") for e in fmt.extensions)
+        assert fmt.read or fmt.write_mesh or fmt.write_points
+    assert READ_FORMATS[".pts"] == "pts" and ".glb" in aio.WRITE_FORMATS
+
+    def read_fake(path: Path, size: int) -> tuple[np.ndarray, dict]:
+        return np.eye(4)[:, :3].copy(), {}
+
+    register(FileFormat("fake", (".fake",), read=read_fake))
+    try:
+        (tmp_path / "a.fake").write_text("anything")
+        pts, a = read_points(tmp_path / "a.fake")
+        assert pts.shape == (4, 3) and a["format"] == "fake"
+    finally:
+        del FORMATS["fake"]
+        del READ_FORMATS[".fake"]

@@ -86,12 +86,13 @@ class _Bad(Exception):
 
 # ---------------------------------------------------------------------------- bounded text
 def text_chunks(fh: IO[bytes], what: str, *, start: int = 0,
-                chunk: int = CHUNK_BYTES) -> Iterator[str]:
+                chunk: int | None = None) -> Iterator[str]:
     """The file's text from the current position, in pieces that end at line ends.
 
     Every piece is checked for NUL bytes before it is decoded, so binary data is refused after
     at most ``chunk`` bytes; a UTF-8 byte-order mark at the start is dropped.
     """
+    chunk = CHUNK_BYTES if chunk is None else chunk
     rest = b""
     offset = start
     first = True
@@ -107,7 +108,7 @@ def text_chunks(fh: IO[bytes], what: str, *, start: int = 0,
         data = rest + block if rest else block
         cut = data.rfind(b"\n") + 1
         if cut == 0:
-            if len(data) > MAX_LINE:
+            if len(data) > max(MAX_LINE, chunk):
                 raise _Bad(f"has a line longer than {MAX_LINE} bytes: not {what} text")
             rest = data
             continue
@@ -143,8 +144,9 @@ def data_lines(fh: IO[bytes], what: str, comment: str = "#", *, start: int = 0
 
 
 def batches(lines: Iterable[str], count: int | None = None,
-            size: int = BATCH_LINES) -> Iterator[list[str]]:
+            size: int | None = None) -> Iterator[list[str]]:
     """Lists of at most ``size`` lines, ``count`` lines in all (all when None)."""
+    size = BATCH_LINES if size is None else size
     it = iter(lines) if count is None else itertools.islice(lines, count)
     while True:
         batch = list(itertools.islice(it, size))
