@@ -12,16 +12,20 @@ compute_alphashape3d_classification   per-vertex class (or component) as vertex 
 get_alphashape3d_measures             volume, area, components, Betti numbers, flags
 get_alphashape3d_optimal_alpha        the smallest alpha enclosing every point
 register / unregister / registered    attach / detach them as ``pymeshlab.MeshSet`` methods
+                                      (and in apply_filter, filter_list, search, ...)
+print_parameters                      their parameters, as print_filter_parameter_list
 absolute_alpha                        the radius meant by a PercentageValue / PureValue
 AlphaShapeFilterError                 raised on bad input (a PyMeshLabException and ValueError)
 clear_cache                           forget the kept spectrum of the last cloud
 
 MeshLab's GUI and ``.mlx`` scripts cannot call these (pymeshlab loads compiled plugins only):
-save the layer (``ms.save_current_mesh("shape.ply")``) and open the file in MeshLab.
+``ms.save_filter_script`` does not record them; save the layer
+(``ms.save_current_mesh("shape.ply")``) and open the file in MeshLab. Defaults and why they
+differ from MeshLab's own filter: ``docs/defaults.md``.
 """
 
-from ._deps import require_pymeshlab
 from .filters import (
+    FILTERING,
     AlphaShapeFilterError,
     absolute_alpha,
     clear_cache,
@@ -29,12 +33,14 @@ from .filters import (
     generate_alphashape3d,
     get_alphashape3d_measures,
     get_alphashape3d_optimal_alpha,
+    require_pymeshlab,
 )
-from .registry import FILTERS, register, registered, unregister
+from .registry import FILTERS, print_parameters, register, registered, unregister
 
 __all__ = [
     "generate_alphashape3d", "compute_alphashape3d_classification",
     "get_alphashape3d_measures", "get_alphashape3d_optimal_alpha",
     "register", "unregister", "registered", "FILTERS",
     "absolute_alpha", "AlphaShapeFilterError", "clear_cache", "require_pymeshlab",
+    "print_parameters", "FILTERING",
 ]

@@ -14,35 +14,51 @@ that several filters or several alphas on the same cloud triangulate once; see
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import inspect
 import logging
 import math
 import numbers
 import time
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from alphashape3d_plugins import AlphaShape, AlphaSpectrum, State, TriangleMesh
 from alphashape3d_plugins.convert import add_to_meshset, points_from_object
-
-from ._deps import require_pymeshlab
+from alphashape3d_plugins.util.optional import require
 
 __all__ = [
     "AlphaShapeFilterError", "generate_alphashape3d", "compute_alphashape3d_classification",
     "get_alphashape3d_measures", "get_alphashape3d_optimal_alpha", "absolute_alpha",
-    "clear_cache", "DEFAULT_ALPHA",
+    "clear_cache", "DEFAULT_ALPHA", "require_pymeshlab", "FILTERING",
 ]
 
 log = logging.getLogger(__name__)
 
+
+def require_pymeshlab() -> Any:
+    """Import and return ``pymeshlab``, or raise the ``ImportError`` of
+    :func:`alphashape3d_plugins.util.optional.require` (not installed / failed to import,
+    with the extra ``meshlab``)."""
+    return require("pymeshlab", extra="meshlab")
+
+
+# This front end is pymeshlab's: it imports it at load (``import meshlab_filter`` without
+# pymeshlab raises the helper's ImportError naming the extra).
 pymeshlab = require_pymeshlab()
 
 Mode = Literal["regularized", "general"]
 MODES = ("regularized", "general")
+#: MeshLab's own vocabulary (``generate_alpha_shape(filtering=...)``) -> our ``mode``.
+#: "Alpha Shape" keeps the boundary of the solid; "Alpha Complex" every triangle of the
+#: complex that bounds something, i.e. the singular sheets as well.
+FILTERING = {"Alpha Shape": "regularized", "Alpha Complex": "general"}
 Backend = Literal["auto", "scipy", "cgal"]
 Quality = Literal["state", "component"]
 QUALITIES = ("state", "component")
@@ -120,6 +136,51 @@ def _choice(value: str, choices: tuple[str, ...], name: str) -> str:
     return value
 
 
+def _mode(mode: str | None, filtering: str | None) -> str:
+    """Our ``mode`` from ``mode=`` or MeshLab's ``filtering=`` (both given: they must agree)."""
+    from_filtering = None
+    if filtering is not None:
+        from_filtering = FILTERING.get(filtering)
+        if from_filtering is None:
+            raise AlphaShapeFilterError(
+                f"filtering must be one of {tuple(FILTERING)} (MeshLab's names), got "
+                f"{filtering!r}")
+    if mode is None:
+        return from_filtering or "regularized"
+    _choice(mode, MODES, "mode")
+    if from_filtering is not None and from_filtering != mode:
+        raise AlphaShapeFilterError(
+            f"mode={mode!r} and filtering={filtering!r} disagree; give one of them")
+    return mode
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def _pymeshlab_call(fn: F) -> F:
+    """Make a filter answer a wrong call as pymeshlab's filters do: an unknown or positional
+    parameter raises ``PyMeshLabException`` (our :class:`AlphaShapeFilterError`) with
+    pymeshlab's message, instead of Python's ``TypeError``."""
+    sig = inspect.signature(fn)
+    name = fn.__name__
+
+    @functools.wraps(fn)
+    def call(*args: Any, **kwargs: Any) -> Any:
+        for key in kwargs:
+            if key not in sig.parameters or key == "ms":
+                raise AlphaShapeFilterError(
+                    f"Parameter {key} not found for filter {name}. Please check the "
+                    f"documentation (pymeshlab.print_filter_parameter_list({name!r}) after "
+                    "meshlab_filter.register()).")
+        if len(args) > 1:
+            raise AlphaShapeFilterError(
+                f"{name} takes its parameters by name only, as pymeshlab's filters "
+                f"(got {len(args) - 1} positional)")
+        return fn(*args, **kwargs)
+
+    return call  # type: ignore[return-value]
+
+
 # ---------------------------------------------------------------------- the current cloud
 @dataclass(frozen=True)
 class _Cloud:
@@ -145,6 +206,13 @@ def _current_cloud(ms: Any, filter_name: str) -> _Cloud:
         raise AlphaShapeFilterError(f"{filter_name}: the MeshSet has no current mesh ({exc})"
                                     ) from None
     points = points_from_object(mesh)
+    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    if len(bad):
+        raise AlphaShapeFilterError(
+            f"{filter_name}: the current mesh '{mesh.label()}' (id {mesh_id}) has "
+            f"{len(bad)} vertices with NaN or infinite coordinates (first: vertex "
+            f"{int(bad[0])}, {points[bad[0]].tolist()}); remove them first, e.g. rebuild "
+            "the mesh from the finite rows of ms.current_mesh().vertex_matrix()")
     if len(points) < 4:
         raise AlphaShapeFilterError(
             f"{filter_name}: a 3D alpha shape needs at least 4 vertices, the current mesh "
@@ -226,9 +294,11 @@ def _measures(cloud: _Cloud, shape: AlphaShape, mesh: TriangleMesh) -> dict[str,
 
 
 # ---------------------------------------------------------------------- the filters
+@_pymeshlab_call
 def generate_alphashape3d(
-    ms: Any, *, alpha: Any = DEFAULT_ALPHA, mode: Mode = "regularized",
+    ms: Any, *, alpha: Any = DEFAULT_ALPHA, mode: Mode | None = None,
     manifold: bool = True, backend: Backend = "auto", name: str | None = None,
+    filtering: str | None = None,
 ) -> dict[str, Any]:
     """Alpha Shape 3D (Edelsbrunner–Mücke): add the boundary of the alpha shape of the current
     mesh's vertices as a new layer and make it current.
@@ -245,15 +315,20 @@ def generate_alphashape3d(
         ``PercentageValue(p)``: a radius of ``p`` percent of the current mesh's bounding-box
         diagonal (MeshLab's convention and default, 1 %). ``PureValue(r)`` or ``r``: the radius.
         Both value objects store single precision (as MeshLab); a float is used exactly.
-    mode : {"regularized", "general"}
-        ``"regularized"``: the boundary of the solid (regular triangles); ``"general"``: also
-        the singular triangles (sheets of no thickness).
+    mode : {"regularized", "general"}, optional
+        ``"regularized"`` (the default): the boundary of the solid (regular triangles);
+        ``"general"``: also the singular triangles (sheets of no thickness).
     manifold : bool
         Split vertices and edges where the solid pinches, so that the layer is two-manifold.
     backend : {"auto", "scipy", "cgal"}
         Who triangulates (see ``AlphaSpectrum``).
     name : str, optional
         Label of the new layer; default ``"Alpha Shape 3D (alpha=<radius>)"``.
+    filtering : {"Alpha Shape", "Alpha Complex"}, optional
+        MeshLab's vocabulary for ``mode`` (``generate_alpha_shape(filtering=...)``):
+        ``"Alpha Shape"`` is ``mode="regularized"``, ``"Alpha Complex"`` is
+        ``mode="general"``. Note that MeshLab's own default is ``"Alpha Complex"``; ours
+        stays ``"regularized"`` (``docs/defaults.md``).
 
     Returns
     -------
@@ -300,7 +375,7 @@ def generate_alphashape3d(
     >>> out["mesh_volume"], out["is_watertight"], ms.current_mesh().face_number()
     (27.0, True, 108)
     """
-    _choice(mode, MODES, "mode")
+    mode = _mode(mode, filtering)
     start = time.perf_counter()
     cloud, shape = _shape(ms, alpha, backend, "generate_alphashape3d")
     mesh = shape.mesh(mode=mode, manifold=bool(manifold))
@@ -316,14 +391,15 @@ def generate_alphashape3d(
     return out
 
 
+@_pymeshlab_call
 def get_alphashape3d_measures(
-    ms: Any, *, alpha: Any = DEFAULT_ALPHA, mode: Mode = "regularized",
-    manifold: bool = True, backend: Backend = "auto",
+    ms: Any, *, alpha: Any = DEFAULT_ALPHA, mode: Mode | None = None,
+    manifold: bool = True, backend: Backend = "auto", filtering: str | None = None,
 ) -> dict[str, Any]:
     """Measures of the alpha shape of the current mesh's vertices, without adding a layer.
 
-    Same parameters and the same dict as :func:`generate_alphashape3d` (without ``mesh_id``);
-    the MeshSet is not changed.
+    Same parameters (``filtering`` included) and the same dict as
+    :func:`generate_alphashape3d` (without ``mesh_id``); the MeshSet is not changed.
 
     Examples
     --------
@@ -336,7 +412,7 @@ def get_alphashape3d_measures(
     >>> m["mesh_volume"], m["betti_numbers"], ms.mesh_number()
     (27.0, (1, 0, 0), 1)
     """
-    _choice(mode, MODES, "mode")
+    mode = _mode(mode, filtering)
     cloud, shape = _shape(ms, alpha, backend, "get_alphashape3d_measures")
     out = {"source_mesh_id": cloud.mesh_id}
     out.update(_measures(cloud, shape, shape.mesh(mode=mode, manifold=bool(manifold))))
@@ -370,6 +446,7 @@ def _set_vertex_quality(ms: Any, cloud: _Cloud, values: NDArray[np.float64]) -> 
             f"over the quality exactly ({int(np.count_nonzero(got != values))} vertices differ)")
 
 
+@_pymeshlab_call
 def compute_alphashape3d_classification(
     ms: Any, *, alpha: Any = DEFAULT_ALPHA, quality: Quality = "state",
     backend: Backend = "auto",
@@ -431,6 +508,7 @@ def compute_alphashape3d_classification(
     }
 
 
+@_pymeshlab_call
 def get_alphashape3d_optimal_alpha(
     ms: Any, *, n_components: int = 1, backend: Backend = "auto",
 ) -> dict[str, Any]:

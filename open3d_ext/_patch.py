@@ -11,7 +11,7 @@ import contextlib
 from collections.abc import Iterator
 from typing import Any
 
-from alphashape3d_plugins.convert import require
+from alphashape3d_plugins.util.optional import require
 
 from ._shapes import create_from_point_cloud_alpha_shape
 

@@ -9,14 +9,16 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from alphashape3d_plugins import AlphaShape, AlphaSpectrum, check_alpha
+from alphashape3d_plugins import AlphaShape, AlphaSpectrum, check_alpha, check_alphas
 from alphashape3d_plugins.convert import (
+    ColorBy,
     attributes_from_object,
+    host_of,
     points_from_object,
-    require,
     to_open3d,
 )
-from alphashape3d_plugins.convert.open3d import is_tensor
+from alphashape3d_plugins.convert.open3d import is_tensor, tensor_dtype
+from alphashape3d_plugins.util.optional import require
 
 from ._tetra import spectrum_from_tetrahedra
 
@@ -36,14 +38,12 @@ def closed_alpha(alpha: Any) -> float:
 
 
 def _closed_alphas(alphas: ArrayLike) -> NDArray[np.float64]:
-    arr = np.atleast_1d(np.asarray(alphas, dtype=np.float64))
-    if arr.ndim != 1 or not (np.isfinite(arr).all() and (arr > 0).all()):
-        raise ValueError(f"alphas must be positive finite radii, got {np.asarray(alphas)!r}")
-    return np.nextafter(arr, np.inf)
+    """The core's check (numbers only: no strings, no booleans), then open3d's closed rule."""
+    return np.nextafter(np.atleast_1d(check_alphas(alphas)), np.inf)
 
 
 def _is_array(obj: Any) -> bool:
-    return not (type(obj).__module__ or "").startswith("open3d")
+    return host_of(obj) is None
 
 
 class AlphaShapes:
@@ -89,6 +89,8 @@ class AlphaShapes:
                  backend: Backend = "auto") -> None:
         self._o3d = require("open3d", extra="open3d")
         self._tensor = is_tensor(pcd)
+        #: open3d's tensor convention: the mesh keeps the cloud's float dtype
+        self._dtype = tensor_dtype(pcd) or "float64"
         self._ids: NDArray[np.int64] | None = None
         if tetra_mesh is None:
             if pt_map is not None:
@@ -143,7 +145,7 @@ class AlphaShapes:
         return self.spectrum.at(closed_alpha(alpha))
 
     def mesh(self, alpha: float, *, mode: Mode = "regularized", manifold: bool = False,
-             tensor: bool | None = None) -> Any:
+             tensor: bool | None = None, color_by: ColorBy = None) -> Any:
         """The alpha shape's boundary as an open3d ``TriangleMesh``.
 
         Parameters
@@ -160,13 +162,18 @@ class AlphaShapes:
             two vertices at the same coordinates).
         tensor : bool, optional
             Return an ``open3d.t.geometry.TriangleMesh``; default: the type of the input.
+        color_by : {None, "component"}
+            Colour the vertices (and the tensor mesh's triangles) by component.
 
         Returns
         -------
         open3d.geometry.TriangleMesh or open3d.t.geometry.TriangleMesh
             Float64 vertices (bit-exact input points, only those used), triangles oriented
             outward, the cloud's normals and colours per vertex, unit triangle normals; the
-            tensor mesh also has ``vertex.input_index`` (row of ``pcd``), ``triangle.alpha``,
+            tensor mesh follows open3d's tensor conventions: positions, normals and colours
+            in the input cloud's dtype (a Float32 cloud gives a Float32 mesh, Float64 keeps
+            the coordinates bit-exact), Int64 ``triangle.indices``, and the (N, 1) attributes
+            ``vertex.input_index`` (row of ``pcd``), ``triangle.alpha``,
             ``triangle.em_class``, ``triangle.component`` and ``vertex.component``.
         """
         m = self.at(alpha).mesh(mode=mode, manifold=manifold)
@@ -179,12 +186,13 @@ class AlphaShapes:
             log.warning("the alpha shape at alpha=%g has no triangles (mode=%r); the smallest "
                         "circumradius of a tetrahedron is %g", alpha, mode,
                         float(rho.min()) if len(rho) else float("nan"))
-        return to_open3d(m, tensor=self._tensor if tensor is None else bool(tensor))
+        as_tensor = self._tensor if tensor is None else bool(tensor)
+        return to_open3d(m, tensor=as_tensor, dtype=self._dtype, color_by=color_by)
 
     def volume(self, alpha: ArrayLike) -> Any:
         """Volume of the shape at ``alpha``: a float, or an array for a sequence of alphas."""
         if np.ndim(alpha) == 0:
-            return float(self.at(float(alpha)).volume)  # type: ignore[arg-type]
+            return float(self.at(alpha).volume)  # type: ignore[arg-type]
         return self.spectrum.volume(_closed_alphas(alpha))
 
     def area(self, alpha: float) -> float:
@@ -194,7 +202,7 @@ class AlphaShapes:
     def n_components(self, alpha: ArrayLike) -> Any:
         """Number of components at ``alpha`` (isolated points not counted)."""
         if np.ndim(alpha) == 0:
-            return int(self.at(float(alpha)).n_components)  # type: ignore[arg-type]
+            return int(self.at(alpha).n_components)  # type: ignore[arg-type]
         return self.spectrum.n_components(_closed_alphas(alpha))
 
     def optimal_alpha(self, n_components: int = 1) -> float:
@@ -215,8 +223,8 @@ class AlphaShapes:
 
 def create_from_point_cloud_alpha_shape(pcd: Any, alpha: float, tetra_mesh: Any = None,
                                         pt_map: Any = None, *, mode: Mode = "regularized",
-                                        manifold: bool = False, backend: Backend = "auto"
-                                        ) -> Any:
+                                        manifold: bool = False, backend: Backend = "auto",
+                                        color_by: ColorBy = None) -> Any:
     """open3d's ``TriangleMesh.create_from_point_cloud_alpha_shape``, the same call, exact.
 
     Parameters
@@ -227,8 +235,9 @@ def create_from_point_cloud_alpha_shape(pcd: Any, alpha: float, tetra_mesh: Any 
         (open3d's rule, ties included).
     tetra_mesh, pt_map
         As open3d: reuse ``o3d.geometry.TetraMesh.create_from_point_cloud(pcd)``.
-    mode, manifold, backend
-        See :meth:`AlphaShapes.mesh`; with the defaults the triangles are open3d's.
+    mode, manifold, backend, color_by
+        See :meth:`AlphaShapes.mesh`; with the defaults the triangles are open3d's (the
+        defaults differ from the core's on purpose: ``docs/defaults.md``).
 
     Returns
     -------
@@ -256,4 +265,4 @@ def create_from_point_cloud_alpha_shape(pcd: Any, alpha: float, tetra_mesh: Any 
     """
     closed_alpha(alpha)  # a bad alpha fails before the triangulation
     shapes = AlphaShapes(pcd, tetra_mesh, pt_map, backend=backend)
-    return shapes.mesh(alpha, mode=mode, manifold=manifold)
+    return shapes.mesh(alpha, mode=mode, manifold=manifold, color_by=color_by)

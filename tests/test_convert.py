@@ -21,18 +21,25 @@ from alphashape3d_plugins.convert import (
     to_meshset,
     to_open3d,
     to_pymeshlab,
+    to_pyvista,
     to_trimesh,
 )
 from alphashape3d_plugins.convert.neutral import ATTRIBUTES, carried
 
 #: Colour precision of each target: exact floats, or 8 bits rounded to the nearest level.
 COLOR_TOL = {"open3d": 0.0, "open3d.t": 0.0, "trimesh": 0.5 / 255 + 1e-12,
-             "pymeshlab": 0.5 / 255 + 1e-12}
-#: Targets that store the named E-M attributes.
-NAMED = {"open3d": False, "open3d.t": True, "trimesh": True, "pymeshlab": True}
+             "pymeshlab": 0.5 / 255 + 1e-12, "meshset": 0.5 / 255 + 1e-12, "pyvista": 0.0}
+_FACE = ("face_alpha", "face_class", "face_component")
+#: The named E-M attributes each target stores. A bare pymeshlab Mesh carries the face ones
+#: only: vertex custom attributes crash pymeshlab once the Mesh is added to a MeshSet.
+NAMED = {"open3d": (), "open3d.t": tuple(ATTRIBUTES), "trimesh": tuple(ATTRIBUTES),
+         "pymeshlab": _FACE, "meshset": tuple(ATTRIBUTES), "pyvista": tuple(ATTRIBUTES)}
+#: Targets that keep the input's vertex normals (MeshLab recomputes them on a bare Mesh).
+NORMALS = {"open3d": True, "open3d.t": True, "trimesh": True, "pymeshlab": False,
+           "meshset": True, "pyvista": True}
 TARGETS = list(COLOR_TOL)
 LIBRARY = {"open3d": "open3d", "open3d.t": "open3d", "trimesh": "trimesh",
-           "pymeshlab": "pymeshlab"}
+           "pymeshlab": "pymeshlab", "meshset": "pymeshlab", "pyvista": "pyvista"}
 
 
 def _lib(target: str) -> Any:
@@ -43,13 +50,16 @@ def _to(mesh: TriangleMesh, target: str) -> Any:
     _lib(target)
     if target == "open3d.t":
         return to_open3d(mesh, tensor=True)
-    return {"open3d": to_open3d, "trimesh": to_trimesh, "pymeshlab": to_pymeshlab}[target](mesh)
+    return {"open3d": to_open3d, "trimesh": to_trimesh, "pymeshlab": to_pymeshlab,
+            "meshset": to_meshset, "pyvista": to_pyvista}[target](mesh)
 
 
 def _convert(obj: Any, target: str) -> Any:
     _lib(target)
     if target == "open3d.t":
         return convert(obj, to="open3d", tensor=True)
+    if target == "meshset":
+        return to_meshset(from_object(obj))
     return convert(obj, to=target)  # type: ignore[arg-type]
 
 
@@ -87,9 +97,10 @@ def _assert_same(a: TriangleMesh, b: TriangleMesh, *, color_tol: float,
 def test_neutral_round_trip(decorated, target):  # type: ignore[no-untyped-def]
     obj = _to(decorated, target)
     back = from_object(obj)
-    names = tuple(ATTRIBUTES) if NAMED[target] else ()
+    names = NAMED[target]
     assert set(carried(back)) == set(names)
-    _assert_same(decorated, back, color_tol=COLOR_TOL[target], names=names)
+    _assert_same(decorated, back, color_tol=COLOR_TOL[target], names=names,
+                 normals=NORMALS[target])
 
 
 @pytest.mark.parametrize("source", TARGETS)
@@ -100,10 +111,11 @@ def test_library_round_trip(decorated, source, target):  # type: ignore[no-untyp
     y = _convert(x, target)
     x2 = _convert(y, source)
     a, b = from_object(x), from_object(x2)
-    names = tuple(ATTRIBUTES) if NAMED[source] and NAMED[target] else ()
+    names = tuple(n for n in NAMED[source] if n in NAMED[target])
     assert set(names) <= set(carried(b))
     tol = max(COLOR_TOL[source], COLOR_TOL[target])
-    _assert_same(a, b, color_tol=tol, names=names)
+    _assert_same(a, b, color_tol=tol, names=names,
+                 normals=NORMALS[source] and NORMALS[target])
 
 
 def test_alpha_travels_with_trimesh(decorated):  # type: ignore[no-untyped-def]
@@ -144,7 +156,7 @@ def test_point_cloud_round_trip(target):  # type: ignore[no-untyped-def]
     pcd.normals = o3d.utility.Vector3dVector(rng.normal(size=(50, 3)))
     pcd.colors = o3d.utility.Vector3dVector(rng.random((50, 3)))
     y = _convert(pcd, target)
-    assert type(y).__name__ in ("PointCloud", "Mesh")
+    assert type(y).__name__ in ("PointCloud", "Mesh", "MeshSet", "PolyData")
     back = convert(y, to="open3d")
     assert type(back).__name__ == "PointCloud"
     assert np.asarray(back.points).tobytes() == pts.tobytes()

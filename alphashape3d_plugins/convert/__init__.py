@@ -1,24 +1,34 @@
-"""Converters: the neutral :class:`~alphashape3d_plugins.mesh.TriangleMesh` <-> open3d, trimesh
-and pymeshlab objects, and meshes or point clouds between those libraries.
+"""Converters: the neutral :class:`~alphashape3d_plugins.mesh.TriangleMesh` <-> open3d, trimesh,
+pymeshlab and pyvista objects, and meshes or point clouds between those libraries.
 
-No geometry is computed here, and no foreign library is imported until a converter that needs
-it is called (:func:`require` gives an error naming the extra to install).
+No geometry is computed here, and no host library is imported until a converter that needs
+it is called (:func:`~alphashape3d_plugins.util.optional.require` gives an error naming the
+extra to install).
+
+The adapters are registered by host in :data:`REGISTRY` (one :class:`~.hosts.Host` entry per
+adapter module, split by direction: ``to_mesh`` / ``to_cloud`` to the host, ``from_object`` /
+``points`` from it); :func:`~.hosts.host_of` is the one place that decides which host an
+object comes from. Adding a host: write ``convert/<host>.py`` ending in a ``HOST = Host(...)``
+entry and add the module to the ``register(...)`` line below.
 
 Public API
 ----------
-to_open3d, to_trimesh, to_pymeshlab, to_meshset
+to_open3d, to_trimesh, to_pymeshlab, to_meshset, to_pyvista, to_pyvista_grid
     Neutral mesh -> host object (float64 vertices bit-exact, faces in order and winding).
-from_open3d, from_trimesh, from_pymeshlab
+from_open3d, from_trimesh, from_pymeshlab, from_pyvista
     Host point cloud or mesh -> neutral mesh (a point cloud gives a mesh with no faces).
 convert
-    Any supported object -> ``"open3d"``, ``"trimesh"``, ``"pymeshlab"`` or ``"neutral"``.
-points_from_object, attributes_from_object
+    Any supported object -> ``"open3d"``, ``"trimesh"``, ``"pymeshlab"``, ``"pyvista"`` or
+    ``"neutral"``.
+points_from_object, attributes_from_object, from_object
     The input door of :class:`~alphashape3d_plugins.AlphaSpectrum` for host objects.
+host_of, REGISTRY
+    Which host an object comes from; the registered adapters.
 require
-    The optional-import helper.
+    The optional-import helper (re-exported from :mod:`alphashape3d_plugins.util.optional`).
 
-What each library stores is listed in the docstrings of the ``convert.open3d``,
-``convert.trimesh`` and ``convert.pymeshlab`` modules and in ``docs/convert.md``.
+What each library stores is listed in the docstrings of the adapter modules and in
+``docs/convert.md``.
 """
 
 from __future__ import annotations
@@ -29,8 +39,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..mesh import TriangleMesh
-from ._optional import require
-from .neutral import ATTRIBUTES, is_point_cloud, library_of
+from ..util.optional import require
+from . import open3d, pymeshlab, pyvista, trimesh
+from .hosts import Host, get, host_of, register, supported_types
+from .neutral import ATTRIBUTES, ColorBy, colored, component_colors, is_point_cloud
 from .open3d import cloud_to_open3d, from_open3d, points_from_open3d, to_open3d
 from .pymeshlab import (
     add_to_meshset,
@@ -40,16 +52,27 @@ from .pymeshlab import (
     to_meshset,
     to_pymeshlab,
 )
+from .pyvista import cloud_to_pyvista, from_pyvista, to_pyvista, to_pyvista_grid
 from .trimesh import cloud_to_trimesh, from_trimesh, points_from_trimesh, to_trimesh
 
 __all__ = [
-    "to_open3d", "to_trimesh", "to_pymeshlab", "to_meshset", "add_to_meshset",
-    "from_open3d", "from_trimesh", "from_pymeshlab", "from_object", "convert",
-    "points_from_object", "attributes_from_object", "require", "ATTRIBUTES", "Target",
+    "to_open3d", "to_trimesh", "to_pymeshlab", "to_meshset", "add_to_meshset", "to_pyvista",
+    "to_pyvista_grid", "from_open3d", "from_trimesh", "from_pymeshlab", "from_pyvista",
+    "from_object", "convert", "points_from_object", "attributes_from_object", "require",
+    "ATTRIBUTES", "Target", "REGISTRY", "Host", "host_of", "colored", "component_colors",
+    "ColorBy", "cloud_to_open3d", "cloud_to_trimesh", "cloud_to_pymeshlab", "cloud_to_pyvista",
+    "points_from_open3d", "points_from_trimesh", "points_from_pymeshlab",
 ]
 
-Target = Literal["open3d", "trimesh", "pymeshlab", "neutral"]
-TARGETS = ("open3d", "trimesh", "pymeshlab", "neutral")
+#: The adapters by host name: the one registry line (see the module docstring).
+REGISTRY: dict[str, Host] = register(open3d.HOST, trimesh.HOST, pymeshlab.HOST, pyvista.HOST)
+
+Target = Literal["open3d", "trimesh", "pymeshlab", "pyvista", "neutral"]
+
+
+def _unsupported(obj: Any) -> ValueError:
+    return ValueError(f"expected {supported_types()}, got "
+                      f"{type(obj).__module__}.{type(obj).__qualname__}")
 
 
 def points_from_object(obj: Any) -> NDArray[np.float64]:
@@ -59,33 +82,36 @@ def points_from_object(obj: Any) -> NDArray[np.float64]:
     ----------
     obj : open3d ``PointCloud`` / ``TriangleMesh`` (legacy or ``open3d.t.geometry``) or
         legacy ``TetraMesh``; ``trimesh.Trimesh`` / ``trimesh.PointCloud``;
-        ``pymeshlab.Mesh`` / ``pymeshlab.MeshSet`` (its current mesh).
+        ``pymeshlab.Mesh`` / ``pymeshlab.MeshSet`` (its current mesh); ``pyvista.PolyData`` /
+        ``UnstructuredGrid``; or a neutral ``TriangleMesh``.
 
     Raises
     ------
     ValueError
         An unsupported type, or a ``MeshSet`` with no mesh.
     """
-    lib = library_of(obj)
-    if lib == "open3d":
-        return points_from_open3d(obj)
-    if lib == "trimesh":
-        return points_from_trimesh(obj)
-    if lib == "pymeshlab":
-        return points_from_pymeshlab(obj)
-    return np.array(obj.vertices)
+    if isinstance(obj, TriangleMesh):
+        return np.array(obj.vertices)
+    host = host_of(obj)
+    if host is None:
+        raise _unsupported(obj)
+    return host.points(obj)
 
 
 def from_object(obj: Any) -> TriangleMesh:
-    """Any supported host object (or a neutral mesh, returned as is) as a neutral mesh."""
-    lib = library_of(obj)
-    if lib == "open3d":
-        return from_open3d(obj)
-    if lib == "trimesh":
-        return from_trimesh(obj)
-    if lib == "pymeshlab":
-        return from_pymeshlab(obj)
-    return obj
+    """Any supported host object (or a neutral mesh, returned as is) as a neutral mesh.
+
+    Raises
+    ------
+    ValueError
+        An unsupported type (the message lists the supported ones).
+    """
+    if isinstance(obj, TriangleMesh):
+        return obj
+    host = host_of(obj)
+    if host is None:
+        raise _unsupported(obj)
+    return host.from_object(obj)
 
 
 def attributes_from_object(obj: Any) -> dict[str, NDArray[np.float64]]:
@@ -100,18 +126,24 @@ def attributes_from_object(obj: Any) -> dict[str, NDArray[np.float64]]:
     return out
 
 
-def convert(obj: Any, to: Target, *, tensor: bool = False) -> Any:
-    """Convert a mesh or point cloud between open3d, trimesh, pymeshlab and the neutral mesh.
+def convert(obj: Any, to: Target, *, color_by: ColorBy = None, **options: Any) -> Any:
+    """Convert a mesh or point cloud between open3d, trimesh, pymeshlab, pyvista and the
+    neutral mesh.
 
     Parameters
     ----------
     obj : a neutral ``TriangleMesh`` or any object :func:`points_from_object` accepts
-    to : {"open3d", "trimesh", "pymeshlab", "neutral"}
+    to : {"open3d", "trimesh", "pymeshlab", "pyvista", "neutral"}
         Target library. A mesh becomes a mesh (``pymeshlab``: a ``Mesh``; use
         :func:`to_meshset` for a ``MeshSet``); a point cloud becomes the target's point cloud
-        (open3d ``PointCloud``, ``trimesh.PointCloud``, a pymeshlab ``Mesh`` without faces).
-    tensor : bool
-        With ``to="open3d"``: return an ``open3d.t.geometry`` object.
+        (open3d ``PointCloud``, ``trimesh.PointCloud``, a pymeshlab ``Mesh`` without faces,
+        a pyvista ``PolyData`` of vertices).
+    color_by : {None, "component"}
+        ``"component"``: colour vertices and faces by component label (wherever the target
+        stores vertex / face colours), instead of the input cloud's colours.
+    **options
+        Passed to the target's adapter, e.g. ``tensor=True`` (open3d: an ``open3d.t.geometry``
+        object) or ``dtype="float32"`` (open3d tensor positions).
 
     Returns
     -------
@@ -123,6 +155,8 @@ def convert(obj: Any, to: Target, *, tensor: bool = False) -> Any:
     ------
     ValueError
         Unknown target or unsupported object.
+    TypeError
+        An option the target's adapter does not take.
     ImportError
         The source or target library is not installed.
 
@@ -134,14 +168,9 @@ def convert(obj: Any, to: Target, *, tensor: bool = False) -> Any:
     >>> convert(tet, to="neutral") is tet
     True
     """
-    if to not in TARGETS:
-        raise ValueError(f"to must be one of {TARGETS}, got {to!r}")
-    mesh = from_object(obj)
     if to == "neutral":
-        return mesh
-    cloud = is_point_cloud(mesh)
-    if to == "open3d":
-        return (cloud_to_open3d if cloud else to_open3d)(mesh, tensor=tensor)
-    if to == "trimesh":
-        return (cloud_to_trimesh if cloud else to_trimesh)(mesh)
-    return (cloud_to_pymeshlab if cloud else to_pymeshlab)(mesh)
+        return colored(from_object(obj), color_by)
+    host = get(to)
+    mesh = colored(from_object(obj), color_by)
+    fn = host.to_cloud if is_point_cloud(mesh) else host.to_mesh
+    return fn(mesh, **options)

@@ -1,5 +1,6 @@
 """The neutral side of the converters: which attributes travel, under which names, how colours
-are stored, and which library an object belongs to. No foreign library is imported here.
+are stored, how meshes are coloured by component. No foreign library is imported here (which
+host an object belongs to is decided in ``convert/hosts.py``).
 
 Attribute names in the host libraries (the same wherever a library has named attributes):
 
@@ -12,6 +13,7 @@ Attribute names in the host libraries (the same wherever a library has named att
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, Literal
 
 import numpy as np
@@ -21,11 +23,14 @@ from ..mesh import TriangleMesh
 from ..tables import REGULAR
 
 __all__ = [
-    "ATTRIBUTES", "Library", "library_of", "carried", "host_attributes", "make_mesh",
-    "is_point_cloud", "colors_to_uint8", "colors_from_uint8", "check_int32",
+    "ATTRIBUTES", "carried", "host_attributes", "make_mesh", "is_point_cloud",
+    "colors_to_uint8", "colors_from_uint8", "check_int32", "ColorBy", "COLOR_BY",
+    "component_colors", "colored", "face_colors",
 ]
 
-Library = Literal["open3d", "trimesh", "pymeshlab", "neutral"]
+#: What a mesh output can be coloured by (``None``: the input cloud's colours, if any).
+ColorBy = Literal["component"] | None
+COLOR_BY = (None, "component")
 
 #: neutral field -> (element, host attribute name, dtype)
 ATTRIBUTES: dict[str, tuple[str, str, Any]] = {
@@ -35,26 +40,6 @@ ATTRIBUTES: dict[str, tuple[str, str, Any]] = {
     "face_class": ("face", "em_class", np.uint8),
     "face_component": ("face", "component", np.int64),
 }
-
-
-def library_of(obj: Any) -> Library:
-    """``"open3d"``, ``"trimesh"``, ``"pymeshlab"`` or ``"neutral"`` for a supported object.
-
-    Raises
-    ------
-    ValueError
-        For any other type (the message lists the supported ones).
-    """
-    if isinstance(obj, TriangleMesh):
-        return "neutral"
-    mod = type(obj).__module__ or ""
-    for lib in ("open3d", "trimesh", "pymeshlab"):
-        if mod == lib or mod.startswith(lib + "."):
-            return lib  # type: ignore[return-value]
-    raise ValueError(
-        "expected an alphashape3d_plugins TriangleMesh, an open3d PointCloud / TriangleMesh "
-        "(legacy or open3d.t.geometry), a trimesh Trimesh / PointCloud or a pymeshlab Mesh / "
-        f"MeshSet, got {type(obj).__module__}.{type(obj).__qualname__}")
 
 
 def is_point_cloud(mesh: TriangleMesh) -> bool:
@@ -152,3 +137,46 @@ def check_int32(mesh: TriangleMesh, library: str) -> None:
     if mesh.n_vertices > np.iinfo(np.int32).max:
         raise ValueError(
             f"{library} stores face indices as int32; this mesh has {mesh.n_vertices} vertices")
+
+
+_PALETTE = np.array([
+    [0.12, 0.47, 0.71], [1.00, 0.50, 0.05], [0.17, 0.63, 0.17], [0.84, 0.15, 0.16],
+    [0.58, 0.40, 0.74], [0.55, 0.34, 0.29], [0.89, 0.47, 0.76], [0.50, 0.50, 0.50],
+    [0.74, 0.74, 0.13], [0.09, 0.75, 0.81]])
+_GREY = np.array([0.6, 0.6, 0.6])
+
+
+def component_colors(labels: Any) -> NDArray[np.float64]:
+    """RGB in [0, 1] per component label, shape (n, 3): a 10-colour cycle, grey for -1."""
+    lab = np.asarray(labels, dtype=np.int64).ravel()
+    out = _PALETTE[np.maximum(lab, 0) % len(_PALETTE)]
+    out[lab < 0] = _GREY
+    return out
+
+
+def colored(mesh: TriangleMesh, color_by: ColorBy) -> TriangleMesh:
+    """``mesh`` with colours for an output: unchanged for ``None``; for ``"component"``,
+    vertex colours from ``vertex_component`` and face colours (``extra["face_colors"]``,
+    (F, 3) float64) from ``face_component``, both with :func:`component_colors`.
+
+    Raises
+    ------
+    ValueError
+        ``color_by`` is not one of :data:`COLOR_BY`.
+    """
+    if color_by is None:
+        return mesh
+    if color_by != "component":
+        raise ValueError(f"color_by must be one of {COLOR_BY}, got {color_by!r}")
+    extra = dict(mesh.extra, face_colors=component_colors(mesh.face_component))
+    return dataclasses.replace(mesh, vertex_colors=component_colors(mesh.vertex_component),
+                               extra=extra)
+
+
+def face_colors(mesh: TriangleMesh) -> NDArray[np.float64] | None:
+    """Per-face colours (F, 3) float64 in [0, 1] that an output should carry, or None."""
+    fc = mesh.extra.get("face_colors")
+    if fc is None:
+        return None
+    arr = np.asarray(fc, dtype=np.float64).reshape(-1, 3)
+    return arr if len(arr) == mesh.n_faces else None

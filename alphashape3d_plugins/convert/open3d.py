@@ -6,11 +6,26 @@ What is carried where (open3d 0.17+):
   vertex normals and colours (float64, exact), triangle normals (unit, computed). The legacy
   mesh has no slot for named per-face or per-vertex scalars: the E–M attributes (input index,
   components, class, entry alpha) are **not** carried; use ``tensor=True``.
-- ``open3d.t.geometry.TriangleMesh``: ``vertex.positions`` Float64, ``triangle.indices``
-  Int64, ``vertex.normals`` / ``vertex.colors`` / ``triangle.normals`` Float64, and the named
-  attributes ``vertex.input_index`` Int64, ``vertex.component`` Int64, ``triangle.alpha``
-  Float64, ``triangle.em_class`` UInt8, ``triangle.component`` Int64.
+- ``open3d.t.geometry.TriangleMesh``, in open3d's tensor conventions: ``vertex.positions``,
+  ``vertex.normals``, ``vertex.colors``, ``triangle.normals`` and ``triangle.colors`` in the
+  float dtype asked for (``dtype=``: Float64 by default, so that float64 coordinates stay
+  bit-exact; the open3d front end passes the input cloud's dtype, so a Float32 cloud gives a
+  Float32 mesh that ``RaycastingScene.add_triangles`` takes), ``triangle.indices`` Int64
+  (``index_dtype="int32"`` on request: both are what open3d's tensor filters accept), and
+  the named attributes as (N, 1) columns, as open3d's own per-element scalars:
+  ``vertex.input_index`` Int64, ``vertex.component`` Int64, ``triangle.alpha`` Float64,
+  ``triangle.em_class`` UInt8, ``triangle.component`` Int64.
 - point clouds (legacy and tensor): points, normals, colours.
+
+Face colours (``color_by="component"``): ``triangle.colors`` on the tensor mesh; the legacy
+mesh has no per-triangle colour, so only its vertex colours show the components.
+
+open3d's own checks on a manifold mesh: where the solid pinches, ``manifold=True`` splits a
+vertex into coincident copies. ``is_watertight()`` then reports False because
+``is_self_intersecting()`` counts two triangles that touch only at coincident copies as
+intersecting, and ``get_volume()`` raises. open3d meshes have no metadata slot to carry our
+verdict: ask :func:`alphashape3d_plugins.convert.watertight_report` (which reads the open3d
+mesh's own triangles) instead (see ``docs/open3d.md``).
 """
 
 from __future__ import annotations
@@ -22,16 +37,41 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..mesh import TriangleMesh
-from ._optional import require
-from .neutral import check_int32, host_attributes, make_mesh
+from ..util.optional import require
+from .hosts import Host
+from .neutral import ColorBy, check_int32, colored, face_colors, host_attributes, make_mesh
 
-__all__ = ["to_open3d", "cloud_to_open3d", "from_open3d", "points_from_open3d", "is_tensor"]
+__all__ = ["to_open3d", "cloud_to_open3d", "from_open3d", "points_from_open3d", "is_tensor",
+           "tensor_dtype", "HOST"]
+
+_FLOATS = {"float64": np.float64, "float32": np.float32}
+_INDICES = {"int64": np.int64, "int32": np.int32}
 
 log = logging.getLogger(__name__)
 
 
 def _o3d() -> Any:
+    # open3d is imported on use: the core must import without it
     return require("open3d", extra="open3d")
+
+
+def tensor_dtype(obj: Any) -> str | None:
+    """``"float32"`` or ``"float64"``: the position dtype of an ``open3d.t.geometry`` cloud or
+    mesh (None for anything else, or another dtype)."""
+    if not is_tensor(obj):
+        return None
+    attrs = obj.point if type(obj).__name__ == "PointCloud" else obj.vertex
+    if "positions" not in attrs:
+        return None
+    name = str(attrs["positions"].dtype).lower()
+    return name if name in _FLOATS else None
+
+
+def _pick(value: Any, table: dict[str, Any], what: str) -> Any:
+    key = np.dtype(value).name if not isinstance(value, str) else value.lower()
+    if key not in table:
+        raise ValueError(f"{what} must be one of {tuple(table)}, got {value!r}")
+    return table[key]
 
 
 def is_tensor(obj: Any) -> bool:
@@ -126,7 +166,8 @@ def from_open3d(obj: Any) -> TriangleMesh:
                      normals=normals, colors=colors)
 
 
-def to_open3d(mesh: TriangleMesh, *, tensor: bool = False) -> Any:
+def to_open3d(mesh: TriangleMesh, *, tensor: bool = False, dtype: Any = "float64",
+              index_dtype: Any = "int64", color_by: ColorBy = None) -> Any:
     """The mesh as ``open3d.geometry.TriangleMesh`` (``tensor=True``: ``open3d.t.geometry``).
 
     Parameters
@@ -135,6 +176,12 @@ def to_open3d(mesh: TriangleMesh, *, tensor: bool = False) -> Any:
         Neutral mesh; vertices (V, 3) float64, faces (F, 3).
     tensor : bool
         Return the tensor mesh, which also carries the named attributes (module docstring).
+    dtype : {"float64", "float32"}
+        Tensor mesh only: dtype of positions, normals and colours (float32 rounds).
+    index_dtype : {"int64", "int32"}
+        Tensor mesh only: dtype of ``triangle.indices``.
+    color_by : {None, "component"}
+        Colour vertices (and, on the tensor mesh, triangles) by component.
 
     Returns
     -------
@@ -145,23 +192,34 @@ def to_open3d(mesh: TriangleMesh, *, tensor: bool = False) -> Any:
     ------
     ImportError
         open3d is not installed (``pip install "alphashape3d-plugins[open3d]"``).
+    ValueError
+        An unknown ``dtype`` or ``index_dtype``.
     """
     o3d = _o3d()
+    mesh = colored(mesh, color_by)
+    fcolors = face_colors(mesh)
     if tensor:
+        fl = _pick(dtype, _FLOATS, "dtype")
+        ix = _pick(index_dtype, _INDICES, "index_dtype")
+        if ix is np.int32:
+            check_int32(mesh, "index_dtype='int32'")
         t = o3d.t.geometry.TriangleMesh()
-        t.vertex.positions = o3d.core.Tensor(_w(mesh.vertices))
-        t.triangle.indices = o3d.core.Tensor(_w(mesh.faces, np.int64))
+        t.vertex.positions = o3d.core.Tensor(_w(mesh.vertices, fl))
+        t.triangle.indices = o3d.core.Tensor(_w(mesh.faces, ix))
         if mesh.vertex_normals is not None:
-            t.vertex.normals = o3d.core.Tensor(_w(mesh.vertex_normals))
+            t.vertex.normals = o3d.core.Tensor(_w(mesh.vertex_normals, fl))
         if mesh.vertex_colors is not None:
-            t.vertex.colors = o3d.core.Tensor(_w(mesh.vertex_colors))
+            t.vertex.colors = o3d.core.Tensor(_w(mesh.vertex_colors, fl))
         if mesh.n_faces:
-            t.triangle.normals = o3d.core.Tensor(_w(mesh.face_normals))
+            t.triangle.normals = o3d.core.Tensor(_w(mesh.face_normals, fl))
+        if fcolors is not None:
+            t.triangle.colors = o3d.core.Tensor(_w(fcolors, fl))
         vattr, fattr = host_attributes(mesh)
+        # (N, 1) columns: open3d's tensor ops (fill_holes, select_*) warn on 1-D attributes
         for key, arr in vattr.items():
-            t.vertex[key] = o3d.core.Tensor(_w(arr, arr.dtype))
+            t.vertex[key] = o3d.core.Tensor(_w(arr, arr.dtype).reshape(-1, 1))
         for key, arr in fattr.items():
-            t.triangle[key] = o3d.core.Tensor(_w(arr, arr.dtype))
+            t.triangle[key] = o3d.core.Tensor(_w(arr, arr.dtype).reshape(-1, 1))
         return t
     check_int32(mesh, "open3d's legacy TriangleMesh")
     out = o3d.geometry.TriangleMesh(
@@ -176,15 +234,19 @@ def to_open3d(mesh: TriangleMesh, *, tensor: bool = False) -> Any:
     return out
 
 
-def cloud_to_open3d(mesh: TriangleMesh, *, tensor: bool = False) -> Any:
-    """The vertices of ``mesh`` (with normals and colours) as an open3d ``PointCloud``."""
+def cloud_to_open3d(mesh: TriangleMesh, *, tensor: bool = False, dtype: Any = "float64",
+                    color_by: ColorBy = None) -> Any:
+    """The vertices of ``mesh`` (with normals and colours) as an open3d ``PointCloud``
+    (``tensor=True``: ``open3d.t.geometry.PointCloud`` with ``dtype`` positions)."""
     o3d = _o3d()
+    mesh = colored(mesh, color_by)
     if tensor:
-        pc = o3d.t.geometry.PointCloud(o3d.core.Tensor(_w(mesh.vertices)))
+        fl = _pick(dtype, _FLOATS, "dtype")
+        pc = o3d.t.geometry.PointCloud(o3d.core.Tensor(_w(mesh.vertices, fl)))
         if mesh.vertex_normals is not None:
-            pc.point.normals = o3d.core.Tensor(_w(mesh.vertex_normals))
+            pc.point.normals = o3d.core.Tensor(_w(mesh.vertex_normals, fl))
         if mesh.vertex_colors is not None:
-            pc.point.colors = o3d.core.Tensor(_w(mesh.vertex_colors))
+            pc.point.colors = o3d.core.Tensor(_w(mesh.vertex_colors, fl))
         return pc
     pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(_w(mesh.vertices)))
     if mesh.vertex_normals is not None:
@@ -192,3 +254,10 @@ def cloud_to_open3d(mesh: TriangleMesh, *, tensor: bool = False) -> Any:
     if mesh.vertex_colors is not None:
         pc.colors = o3d.utility.Vector3dVector(_w(mesh.vertex_colors))
     return pc
+
+
+HOST = Host(
+    name="open3d", extra="open3d", modules=("open3d",),
+    types="an open3d PointCloud / TriangleMesh (legacy or open3d.t.geometry) / legacy TetraMesh",
+    to_mesh=to_open3d, to_cloud=cloud_to_open3d, from_object=from_open3d,
+    points=points_from_open3d)

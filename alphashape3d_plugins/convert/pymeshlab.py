@@ -5,13 +5,20 @@ What is carried where (pymeshlab 2023.12+, built with double precision scalars):
 - vertices float64 bit-exact, faces int32 in the same order and winding;
 - face quality (``face_scalar_array``) = entry alpha; vertex quality (``vertex_scalar_array``)
   = component label: the slots MeshLab's filters and colour maps read;
-- custom scalar attributes (when ``Mesh.add_vertex_custom_scalar_attribute`` exists): vertex
-  ``input_index`` and ``component``, face ``alpha``, ``em_class`` and ``component`` (float64,
-  exact for integers below 2**53); these are what :func:`from_pymeshlab` reads back;
-- vertex colours as MeshLab's 8-bit colours (rounded to the nearest 1/255);
-- vertex normals: MeshLab recomputes per-vertex and per-face normals from the faces when a
-  mesh is built, so normals of the input cloud go to the custom vertex point attribute
-  ``input_normal`` (float64, exact); a point cloud keeps them as its vertex normals.
+- face custom scalar attributes ``alpha``, ``em_class`` and ``component`` (float64, exact for
+  integers below 2**53); these are what :func:`from_pymeshlab` reads back;
+- vertex custom attributes (scalar ``input_index`` and ``component``; point ``input_normal``:
+  MeshLab recomputes per-vertex normals from the faces when a mesh is built, so the input
+  cloud's normals go there, float64, exact) **only on a layer of a MeshSet**
+  (:func:`to_meshset`, :func:`add_to_meshset`, ``meshlab_filter.generate_alphashape3d``), or
+  on a bare ``Mesh`` with ``to_pymeshlab(mesh, vertex_attributes=True)``. The reason:
+  pymeshlab 2025.7 kills the interpreter (segmentation fault, exit 139) in the next
+  per-vertex or per-face formula filter (``compute_scalar_by_function_per_vertex``) on any
+  ``Mesh`` that carried vertex custom attributes into ``MeshSet.add_mesh``; attached to the
+  layer after ``add_mesh`` they are safe (tested in subprocesses in
+  ``tests/test_convert.py``). A point cloud keeps its normals as its vertex normals;
+- vertex colours as MeshLab's 8-bit colours (rounded to the nearest 1/255); face colours
+  (``color_by="component"``) as MeshLab's face colours.
 
 MeshLab always has vertex normals and colours: :func:`from_pymeshlab` reports normals unless
 they are all zero (a point cloud without normals), and colours unless all are opaque white
@@ -28,11 +35,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..mesh import TriangleMesh
-from ._optional import require
-from .neutral import ATTRIBUTES, check_int32, host_attributes, is_point_cloud, make_mesh
+from ..util.optional import require
+from .hosts import Host
+from .neutral import (
+    ATTRIBUTES,
+    ColorBy,
+    check_int32,
+    colored,
+    face_colors,
+    host_attributes,
+    is_point_cloud,
+    make_mesh,
+)
 
-__all__ = ["to_pymeshlab", "to_meshset", "cloud_to_pymeshlab", "from_pymeshlab",
-           "points_from_pymeshlab"]
+__all__ = ["to_pymeshlab", "to_meshset", "add_to_meshset", "cloud_to_pymeshlab",
+           "from_pymeshlab", "points_from_pymeshlab", "HOST"]
 
 log = logging.getLogger(__name__)
 
@@ -40,6 +57,7 @@ _NORMAL_ATTRIBUTE = "input_normal"
 
 
 def _pml() -> Any:
+    # pymeshlab is imported on use: the core must import without it
     return require("pymeshlab", extra="meshlab")
 
 
@@ -141,7 +159,7 @@ def _release(*_: Any) -> None:
     return None
 
 
-def _build(mesh: TriangleMesh, *, cloud: bool, vertex_custom: bool = True) -> Any:
+def _build(mesh: TriangleMesh, *, cloud: bool, vertex_custom: bool) -> Any:
     pml = _pml()
     check_int32(mesh, "pymeshlab")
     vattr, fattr = ({}, {}) if cloud else host_attributes(mesh)
@@ -159,6 +177,9 @@ def _build(mesh: TriangleMesh, *, cloud: bool, vertex_custom: bool = True) -> An
             kwargs["v_scalar_array"] = vattr["component"].astype(np.float64)
         if "alpha" in fattr and mesh.n_faces:
             kwargs["f_scalar_array"] = fattr["alpha"].astype(np.float64)
+        fcolors = face_colors(mesh)
+        if fcolors is not None and not cloud and mesh.n_faces:
+            kwargs["f_color_matrix"] = _meshlab_colors(fcolors)
         out = pml.Mesh(**kwargs)
     if hasattr(out, "add_vertex_custom_scalar_attribute"):
         for key, arr in fattr.items():
@@ -180,16 +201,18 @@ def _add_vertex_custom(out: Any, mesh: TriangleMesh, vattr: dict[str, Any], *,
             np.ascontiguousarray(mesh.vertex_normals), _NORMAL_ATTRIBUTE)
 
 
-def add_to_meshset(ms: Any, mesh: TriangleMesh, name: str, *, set_as_current: bool = True
-                   ) -> Any:
+def add_to_meshset(ms: Any, mesh: TriangleMesh, name: str, *, set_as_current: bool = True,
+                   color_by: ColorBy = None) -> Any:
     """Add ``mesh`` to the MeshSet ``ms`` as a new layer and return that layer.
 
     The per-vertex custom attributes are attached to the layer once it is in the MeshSet:
     pymeshlab 2025.7 crashes (segmentation fault) in per-vertex formula filters such as
     ``compute_scalar_by_function_per_vertex`` on a mesh that carried vertex custom
-    attributes into ``MeshSet.add_mesh``. Prefer this (or :func:`to_meshset`) to
-    ``ms.add_mesh(to_pymeshlab(mesh))``.
+    attributes into ``MeshSet.add_mesh``. This (or :func:`to_meshset`) carries every
+    attribute; ``ms.add_mesh(to_pymeshlab(mesh))`` is safe too but carries the face
+    attributes only.
     """
+    mesh = colored(mesh, color_by)
     cloud = is_point_cloud(mesh)
     previous = ms.current_mesh_id() if ms.mesh_number() else None
     ms.add_mesh(_build(mesh, cloud=cloud, vertex_custom=False), name, set_as_current=True)
@@ -202,8 +225,20 @@ def add_to_meshset(ms: Any, mesh: TriangleMesh, name: str, *, set_as_current: bo
     return layer
 
 
-def to_pymeshlab(mesh: TriangleMesh) -> Any:
+def to_pymeshlab(mesh: TriangleMesh, *, vertex_attributes: bool = False,
+                 color_by: ColorBy = None) -> Any:
     """The mesh as a ``pymeshlab.Mesh`` (attributes as in the module docstring).
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+    vertex_attributes : bool
+        Also attach the vertex custom attributes (``input_index``, ``component``,
+        ``input_normal``). Only for reading the Mesh itself: do **not** pass such a Mesh to
+        ``MeshSet.add_mesh`` (pymeshlab then crashes in formula filters); use
+        :func:`add_to_meshset` or :func:`to_meshset` to get a layer with all attributes.
+    color_by : {None, "component"}
+        Colour vertices and faces by component.
 
     Returns
     -------
@@ -218,19 +253,20 @@ def to_pymeshlab(mesh: TriangleMesh) -> Any:
 
     Notes
     -----
-    To put the mesh in a MeshSet use :func:`add_to_meshset` or :func:`to_meshset`: pymeshlab
-    2025.7 crashes in per-vertex formula filters on a ``Mesh`` added with vertex custom
-    attributes already attached.
+    ``ms.add_mesh(to_pymeshlab(mesh), "x")`` followed by any filter is safe: the default Mesh
+    has no vertex custom attributes (module docstring).
     """
-    return _build(mesh, cloud=is_point_cloud(mesh))
+    mesh = colored(mesh, color_by)
+    return _build(mesh, cloud=is_point_cloud(mesh), vertex_custom=bool(vertex_attributes))
 
 
-def cloud_to_pymeshlab(mesh: TriangleMesh) -> Any:
+def cloud_to_pymeshlab(mesh: TriangleMesh, *, color_by: ColorBy = None) -> Any:
     """The vertices of ``mesh`` (normals, colours) as a pymeshlab point cloud (a Mesh)."""
-    return _build(mesh, cloud=True)
+    return _build(colored(mesh, color_by), cloud=True, vertex_custom=False)
 
 
-def to_meshset(mesh: TriangleMesh, *, name: str | None = None) -> Any:
+def to_meshset(mesh: TriangleMesh, *, name: str | None = None, color_by: ColorBy = None
+               ) -> Any:
     """A ``pymeshlab.MeshSet`` holding the mesh as its current mesh.
 
     Parameters
@@ -242,5 +278,12 @@ def to_meshset(mesh: TriangleMesh, *, name: str | None = None) -> Any:
     ms = pml.MeshSet()
     if name is None:
         name = "alpha shape" if mesh.alpha is None else f"alpha shape (alpha={mesh.alpha:g})"
-    add_to_meshset(ms, mesh, name)
+    add_to_meshset(ms, mesh, name, color_by=color_by)
     return ms
+
+
+HOST = Host(
+    name="pymeshlab", extra="meshlab", modules=("pymeshlab",),
+    types="a pymeshlab Mesh / MeshSet",
+    to_mesh=to_pymeshlab, to_cloud=cloud_to_pymeshlab, from_object=from_pymeshlab,
+    points=points_from_pymeshlab)

@@ -7,9 +7,21 @@ What is carried where (trimesh 4):
   float64), ``face_normals`` (unit), vertex colours as 8-bit RGBA (``visual.vertex_colors``,
   rounded to the nearest 1/255), ``vertex_attributes["input_index"]``,
   ``vertex_attributes["component"]``, ``face_attributes["alpha"]``, ``["em_class"]``,
-  ``["component"]``, and ``metadata["alpha"]`` (the alpha the mesh was extracted at).
+  ``["component"]``, ``metadata["alpha"]`` (the alpha the mesh was extracted at) and
+  ``metadata["alphashape3d"]``: our own verdicts ``is_watertight``, ``is_manifold``,
+  ``is_winding_consistent`` and the vertex count they were computed on (see below);
+- colours by component (``color_by="component"``): trimesh's visual holds one kind of
+  colour, so they go in as vertex colours; a face's three vertices share its component, so
+  the face colours trimesh derives from them are the component colours too.
 - ``trimesh.PointCloud``: points, 8-bit colours; it has no normals attribute, so normals go to
   ``metadata["vertex_normals"]``.
+
+trimesh's own checks: ``Trimesh.is_watertight`` on the mesh built here agrees with ours. But
+``trimesh.load()`` (and ``Trimesh(...)`` with its default ``process=True``) merges vertices
+with equal coordinates, which undoes the split that ``manifold=True`` makes where the solid
+pinches: the merged mesh has non-manifold edges and ``is_watertight`` is False. Keep the
+result with ``trimesh.load(path, process=False)``; :func:`agrees_with_metadata` tells whether
+a Trimesh still has the vertices our verdicts were computed on (``docs/convert.md``).
 """
 
 from __future__ import annotations
@@ -20,14 +32,38 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..mesh import TriangleMesh
-from ._optional import require
-from .neutral import colors_from_uint8, colors_to_uint8, host_attributes, make_mesh
+from ..util.optional import require
+from .hosts import Host
+from .neutral import (
+    ColorBy,
+    colored,
+    colors_from_uint8,
+    colors_to_uint8,
+    host_attributes,
+    make_mesh,
+)
 
-__all__ = ["to_trimesh", "cloud_to_trimesh", "from_trimesh", "points_from_trimesh"]
+__all__ = ["to_trimesh", "cloud_to_trimesh", "from_trimesh", "points_from_trimesh",
+           "agrees_with_metadata", "HOST"]
+
+#: Key of our verdicts in ``Trimesh.metadata``.
+METADATA_KEY = "alphashape3d"
 
 
 def _trimesh() -> Any:
+    # trimesh is imported on use: the core must import without it
     return require("trimesh", extra="trimesh")
+
+
+def agrees_with_metadata(obj: Any) -> bool | None:
+    """Whether a ``Trimesh``'s own ``is_watertight`` agrees with the verdict we shipped in its
+    ``metadata["alphashape3d"]`` (None when it carries none). False typically means that
+    trimesh merged the vertices that ``manifold=True`` split (``process=True``)."""
+    meta = obj.metadata.get(METADATA_KEY) if isinstance(obj.metadata, dict) else None
+    if not isinstance(meta, dict) or "is_watertight" not in meta:
+        return None
+    return bool(obj.is_watertight) == bool(meta["is_watertight"]) and \
+        len(obj.vertices) == int(meta.get("n_vertices", len(obj.vertices)))
 
 
 def _kind(obj: Any) -> str:
@@ -86,8 +122,14 @@ def from_trimesh(obj: Any) -> TriangleMesh:
                      normals=_stored_vertex_normals(obj), colors=colors, alpha=alpha)
 
 
-def to_trimesh(mesh: TriangleMesh) -> Any:
+def to_trimesh(mesh: TriangleMesh, *, color_by: ColorBy = None) -> Any:
     """The mesh as a ``trimesh.Trimesh`` (``process=False``: same vertices, faces, order).
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+    color_by : {None, "component"}
+        Colour the vertices by component instead of the input cloud's colours.
 
     Returns
     -------
@@ -100,11 +142,17 @@ def to_trimesh(mesh: TriangleMesh) -> Any:
         trimesh is not installed (``pip install "alphashape3d-plugins[trimesh]"``).
     """
     tm = _trimesh()
+    mesh = colored(mesh, color_by)
     vattr, fattr = host_attributes(mesh)
     kwargs: dict[str, Any] = {}
     if mesh.vertex_colors is not None and mesh.n_vertices:
         kwargs["vertex_colors"] = colors_to_uint8(mesh.vertex_colors)
-    metadata = {} if mesh.alpha is None else {"alpha": float(mesh.alpha)}
+    metadata: dict[str, Any] = {} if mesh.alpha is None else {"alpha": float(mesh.alpha)}
+    if mesh.n_faces:
+        metadata[METADATA_KEY] = {
+            "is_watertight": bool(mesh.is_watertight), "is_manifold": bool(mesh.is_manifold),
+            "is_winding_consistent": bool(mesh.is_winding_consistent),
+            "n_vertices": int(mesh.n_vertices)}
     out = tm.Trimesh(
         vertices=np.array(mesh.vertices), faces=np.array(mesh.faces),
         face_normals=np.array(mesh.face_normals) if mesh.n_faces else None,
@@ -116,10 +164,18 @@ def to_trimesh(mesh: TriangleMesh) -> Any:
     return out
 
 
-def cloud_to_trimesh(mesh: TriangleMesh) -> Any:
+def cloud_to_trimesh(mesh: TriangleMesh, *, color_by: ColorBy = None) -> Any:
     """The vertices of ``mesh`` as a ``trimesh.PointCloud`` (normals in its metadata)."""
     tm = _trimesh()
+    mesh = colored(mesh, color_by)
     colors = None if mesh.vertex_colors is None else colors_to_uint8(mesh.vertex_colors)
     metadata = {} if mesh.vertex_normals is None else {
         "vertex_normals": np.array(mesh.vertex_normals)}
     return tm.PointCloud(np.array(mesh.vertices), colors=colors, metadata=metadata)
+
+
+HOST = Host(
+    name="trimesh", extra="trimesh", modules=("trimesh",),
+    types="a trimesh Trimesh / PointCloud",
+    to_mesh=to_trimesh, to_cloud=cloud_to_trimesh, from_object=from_trimesh,
+    points=points_from_trimesh)

@@ -1,4 +1,9 @@
-"""The one helper for optional imports; its error tells "not installed" from "failed to import"."""
+"""The one helper for optional imports, used by the core, ``open3d_ext`` and ``meshlab_filter``.
+
+Its ``ImportError`` tells "not installed" from "installed but failed to import" (a missing
+shared library, a binary built for another numpy) and names the ``pip install`` of the extra,
+as pyvista's optional readers do.
+"""
 
 from __future__ import annotations
 
@@ -6,10 +11,11 @@ import importlib
 import importlib.util
 from types import ModuleType
 
-__all__ = ["require"]
+__all__ = ["require", "installed"]
 
 
-def _installed(module: str) -> bool:
+def installed(module: str) -> bool:
+    """True when ``module``'s top-level package can be found (nothing is imported)."""
     top = module.split(".", 1)[0]
     try:
         return importlib.util.find_spec(top) is not None
@@ -47,7 +53,7 @@ def require(module: str, *, extra: str) -> ModuleType:
     'numpy'
     """
     hint = f'pip install "alphashape3d-plugins[{extra}]"'
-    if not _installed(module):
+    if not installed(module):
         raise ImportError(
             f"{module} is not installed; this feature needs it: {hint}", name=module)
     try:
