@@ -15,14 +15,12 @@ def _to_array(points: Any) -> Any:
     """Accept arrays, sequences and objects of the supported ecosystems (duck-typed)."""
     if isinstance(points, np.ndarray):
         return points
-    # open3d legacy PointCloud / TriangleMesh: .points / .vertices are Vector3dVector
-    # trimesh.Trimesh / PointCloud: .vertices ; pymeshlab Mesh: .vertex_matrix()
-    mod = type(points).__module__ or ""
-    if mod.startswith(("open3d", "trimesh", "pymeshlab")):
-        from .convert import points_from_object
+    # Host objects (open3d, trimesh, pymeshlab, pyvista): convert/hosts.py decides, the
+    # adapters read them. Imported here, upward on purpose: the door must not know the hosts.
+    from .convert import host_of
 
-        return points_from_object(points)
-    return points
+    host = host_of(points)
+    return points if host is None else host.points(points)
 
 
 def as_points(points: Any, *, min_points: int = 4, name: str = "points") -> NDArray[np.float64]:

@@ -172,29 +172,36 @@ class TriangleMesh:
         t = self.topology
         return t["used_vertices"] - t["edges"] + len(self.faces)
 
-    def to_open3d(self, *, tensor: bool = False) -> Any:
+    def to(self, library: str, **options: Any) -> Any:
+        """As an object of the host ``library`` (``"open3d"``, ``"trimesh"``, ``"pymeshlab"``,
+        ``"pyvista"``): ``convert.convert(self, to=library, **options)``, e.g.
+        ``color_by="component"``. Every ``to_*`` method below is this call."""
+        # upward on purpose (listed in tests/test_layers.py): the adapters build host objects
+        from .convert import convert
+
+        return convert(self, to=library, **options)  # type: ignore[arg-type]
+
+    def to_open3d(self, *, tensor: bool = False, **options: Any) -> Any:
         """As an open3d ``TriangleMesh`` (``tensor=True``: ``open3d.t.geometry``)."""
-        from .convert import to_open3d
+        return self.to("open3d", tensor=tensor, **options)
 
-        return to_open3d(self, tensor=tensor)
-
-    def to_trimesh(self) -> Any:
+    def to_trimesh(self, **options: Any) -> Any:
         """As a ``trimesh.Trimesh`` (process=False)."""
-        from .convert import to_trimesh
+        return self.to("trimesh", **options)
 
-        return to_trimesh(self)
+    def to_pymeshlab(self, **options: Any) -> Any:
+        """As a ``pymeshlab.Mesh`` (safe to ``MeshSet.add_mesh``; see ``convert.pymeshlab``)."""
+        return self.to("pymeshlab", **options)
 
-    def to_pymeshlab(self) -> Any:
-        """As a ``pymeshlab.Mesh``."""
-        from .convert import to_pymeshlab
+    def to_pyvista(self, **options: Any) -> Any:
+        """As a ``pyvista.PolyData`` (attributes in ``point_data`` / ``cell_data``)."""
+        return self.to("pyvista", **options)
 
-        return to_pymeshlab(self)
+    def to_meshset(self, **options: Any) -> Any:
+        """As a ``pymeshlab.MeshSet`` holding this mesh (every attribute, on the layer)."""
+        from .convert import to_meshset  # upward on purpose, as to()
 
-    def to_meshset(self) -> Any:
-        """As a ``pymeshlab.MeshSet`` holding this mesh."""
-        from .convert import to_meshset
-
-        return to_meshset(self)
+        return to_meshset(self, **options)
 
 
 def half_edges(faces: NDArray[np.int64], n_vertices: int):  # type: ignore[no-untyped-def]

@@ -153,9 +153,9 @@ class AlphaSpectrum:
         #: Per-point "normals" / "colors" (n, 3) carried over from an open3d, trimesh or
         #: pymeshlab input object (empty for plain arrays); meshes pass them on.
         self.point_attributes: dict[str, NDArray[np.float64]] = {}
-        if (type(points).__module__ or "").startswith(("open3d", "trimesh", "pymeshlab")):
-            from .convert import attributes_from_object
+        from .convert import attributes_from_object, host_of  # upward: the adapters' door
 
+        if host_of(points) is not None:
             self.point_attributes = attributes_from_object(points)
         rep, inverse = _dedupe(pts)
         if len(rep) < 4:
@@ -538,29 +538,30 @@ class AlphaShape:
         write_ply(path, self.mesh(mode=mode, manifold=manifold))
 
     def to_open3d(self, *, mode: Mode = "regularized", manifold: bool = True,
-                  tensor: bool = False) -> Any:
+                  tensor: bool = False, **options: Any) -> Any:
         """The boundary as an open3d ``TriangleMesh`` (``tensor=True``: ``o3d.t.geometry``)."""
-        from .convert import to_open3d
+        return self.mesh(mode=mode, manifold=manifold).to_open3d(tensor=tensor, **options)
 
-        return to_open3d(self.mesh(mode=mode, manifold=manifold), tensor=tensor)
-
-    def to_trimesh(self, *, mode: Mode = "regularized", manifold: bool = True) -> Any:
+    def to_trimesh(self, *, mode: Mode = "regularized", manifold: bool = True,
+                   **options: Any) -> Any:
         """The boundary as a ``trimesh.Trimesh`` (process=False)."""
-        from .convert import to_trimesh
+        return self.mesh(mode=mode, manifold=manifold).to_trimesh(**options)
 
-        return to_trimesh(self.mesh(mode=mode, manifold=manifold))
-
-    def to_pymeshlab(self, *, mode: Mode = "regularized", manifold: bool = True) -> Any:
+    def to_pymeshlab(self, *, mode: Mode = "regularized", manifold: bool = True,
+                     **options: Any) -> Any:
         """The boundary as a ``pymeshlab.Mesh``."""
-        from .convert import to_pymeshlab
+        return self.mesh(mode=mode, manifold=manifold).to_pymeshlab(**options)
 
-        return to_pymeshlab(self.mesh(mode=mode, manifold=manifold))
-
-    def to_meshset(self, *, mode: Mode = "regularized", manifold: bool = True) -> Any:
+    def to_meshset(self, *, mode: Mode = "regularized", manifold: bool = True,
+                   **options: Any) -> Any:
         """A ``pymeshlab.MeshSet`` holding the boundary."""
-        from .convert import to_meshset
+        return self.mesh(mode=mode, manifold=manifold).to_meshset(**options)
 
-        return to_meshset(self.mesh(mode=mode, manifold=manifold))
+    def to_pyvista(self, *, mode: Mode = "regularized", manifold: bool = True,
+                   **options: Any) -> Any:
+        """The boundary as a ``pyvista.PolyData`` (``convert.to_pyvista_grid(shape)``: the
+        solid's tetrahedra as an ``UnstructuredGrid``)."""
+        return self.mesh(mode=mode, manifold=manifold).to_pyvista(**options)
 
 
 def alpha_shape(points: Any, alpha: float, *, backend: Backend = "auto") -> AlphaShape:
