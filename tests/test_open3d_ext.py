@@ -194,13 +194,73 @@ def test_tensor_input_gives_tensor_mesh(tori):  # type: ignore[no-untyped-def]
     np.testing.assert_array_equal(np.asarray(leg.vertices), np.asarray(ref.vertices))
     np.testing.assert_array_equal(np.asarray(leg.triangles), np.asarray(ref.triangles))
     ids = out.vertex["input_index"].numpy()
+    assert ids.shape == (len(ids), 1)  # open3d's per-element scalar: an (N, 1) column
+    ids = ids.ravel()
     np.testing.assert_array_equal(out.vertex.positions.numpy(), tori[ids])
     assert set(np.unique(out.triangle["em_class"].numpy())) == {2}
     assert (out.triangle["alpha"].numpy() < 0.3).all()
     f32 = o3d.t.geometry.PointCloud(o3d.core.Tensor(tori.astype(np.float32)))
     m32 = create_from_point_cloud_alpha_shape(f32, 0.3, backend="scipy")
-    assert m32.vertex.positions.dtype == o3d.core.float64  # float32 input, exactly widened
+    assert m32.vertex.positions.dtype == o3d.core.float32  # open3d: dtypes follow the input
+    assert m32.triangle.indices.dtype == o3d.core.int64
     assert len(m32.triangle.indices) > 0
+    ids32 = m32.vertex["input_index"].numpy().ravel()
+    # float32 -> float64 -> float32 is exact: the positions are the cloud's own values
+    assert m32.vertex.positions.numpy().tobytes() == tori.astype(np.float32)[ids32].tobytes()
+
+
+def _tensor_mesh(tori, dtype):  # type: ignore[no-untyped-def]
+    cloud = o3d.t.geometry.PointCloud(o3d.core.Tensor(tori.astype(dtype)))
+    return create_from_point_cloud_alpha_shape(cloud, 0.3, backend="scipy", manifold=True)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_tensor_mesh_in_open3d_tensor_ops(tori, dtype, capfd):  # type: ignore[no-untyped-def]
+    """What an open3d tensor user does next: ray casting, fill_holes, attribute columns."""
+    mesh = _tensor_mesh(tori, dtype)
+    for attrs in (mesh.vertex, mesh.triangle):
+        for key in ("component", "input_index", "alpha", "em_class"):
+            if key in attrs:
+                assert attrs[key].shape[1] == 1, key  # (N, 1), not 1-D
+    capfd.readouterr()
+    filled = mesh.fill_holes()
+    err = capfd.readouterr()
+    assert "ndim" not in err.out + err.err
+    assert len(filled.triangle.indices) >= len(mesh.triangle.indices)
+    if dtype is np.float32:  # RaycastingScene takes Float32 positions only
+        scene = o3d.t.geometry.RaycastingScene()
+        scene.add_triangles(mesh)
+        rng = np.random.default_rng(0)
+        lo, hi = tori.min(axis=0), tori.max(axis=0)
+        queries = (lo + rng.random((2000, 3)) * (hi - lo)).astype(np.float32)
+        far = scene.compute_distance(o3d.core.Tensor(queries)).numpy() > 1e-3
+        queries = queries[far]  # off the surface: the inside test is well defined
+        occ = scene.compute_occupancy(o3d.core.Tensor(queries)).numpy().astype(bool)
+        ref = AlphaSpectrum(tori, backend="scipy").at(np.nextafter(0.3, 1)).contains(
+            queries.astype(np.float64))
+        assert len(queries) > 1000 and occ.any() and (occ == ref).all()
+    else:  # a Float64 cloud keeps its coordinates bit-exact, as open3d keeps a Float64 cloud's
+        assert mesh.vertex.positions.dtype == o3d.core.float64
+
+
+def test_tensor_mesh_write_read_round_trip(tori, tmp_path):  # type: ignore[no-untyped-def]
+    """``o3d.t.io``: npz keeps every triangle attribute and float64 positions; PLY keeps the
+    triangles and positions rounded to float32 (open3d's tensor PLY writer stores float and
+    no custom properties; docs/open3d.md)."""
+    mesh = _tensor_mesh(tori, np.float64)
+    path = str(tmp_path / "shape.npz")
+    assert o3d.t.io.write_triangle_mesh(path, mesh)
+    back = o3d.t.io.read_triangle_mesh(path)
+    for key in ("indices", "alpha", "em_class", "component"):
+        np.testing.assert_array_equal(back.triangle[key].numpy(), mesh.triangle[key].numpy())
+        assert back.triangle[key].dtype == mesh.triangle[key].dtype
+    np.testing.assert_array_equal(back.vertex.positions.numpy(), mesh.vertex.positions.numpy())
+    ply = str(tmp_path / "shape.ply")
+    assert o3d.t.io.write_triangle_mesh(ply, mesh)
+    back = o3d.t.io.read_triangle_mesh(ply)
+    np.testing.assert_array_equal(back.vertex.positions.numpy(),
+                                  mesh.vertex.positions.numpy().astype(np.float32))
+    np.testing.assert_array_equal(back.triangle.indices.numpy(), mesh.triangle.indices.numpy())
 
 
 def test_tetra_mesh_and_pt_map_are_used(tori):  # type: ignore[no-untyped-def]
