@@ -11,16 +11,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from alphashape3d_plugins import INTERIOR, REGULAR, SINGULAR, AlphaSpectrum
-from alphashape3d_plugins.rcompat import (
-    ashape3d,
-    components_ashape3d,
-    inashape3d,
-    rtorus,
-    surface_normals,
-    volume_ashape3d,
-)
-
-from .conftest import row_index
+from alphashape3d_plugins.rcompat import ashape3d, rtorus
 
 
 @pytest.fixture(scope="module")
@@ -28,44 +19,7 @@ def tori(rref):  # type: ignore[no-untyped-def]
     return ashape3d(rref.points, alpha=rref.alphas)
 
 
-# ----------------------------------------------------------------------------- against R
-def test_volumes_match_r(tori, rref):  # type: ignore[no-untyped-def]
-    for k, per in enumerate(rref.meta["per_alpha"]):
-        assert volume_ashape3d(tori, k) == pytest.approx(per["volume"], rel=1e-9)
-        np.testing.assert_allclose(volume_ashape3d(tori, k, by_components=True),
-                                   rref[f"volume_by_component_{k}"], rtol=1e-9)
-    assert volume_ashape3d(tori, "all") == pytest.approx(
-        [p["volume"] for p in rref.meta["per_alpha"]], rel=1e-9)
-
-
-def test_components_match_r(tori, rref):  # type: ignore[no-untyped-def]
-    for k, per in enumerate(rref.meta["per_alpha"]):
-        ours = components_ashape3d(tori, k)
-        theirs = rref[f"components_{k}"]
-        np.testing.assert_array_equal(ours < 0, theirs < 0)
-        np.testing.assert_array_equal(ours[ours >= 0] + 1, theirs[theirs >= 0])
-        assert tori.shape(k).n_components == per["n_components"]
-        assert np.bincount(ours[ours >= 0]).tolist() == per["component_sizes"]
-
-
-def test_inashape3d_matches_r(tori, rref):  # type: ignore[no-untyped-def]
-    for k in range(2):
-        np.testing.assert_array_equal(inashape3d(tori, rref.queries, k), rref[f"inashape_{k}"])
-
-
-def test_surface_normals_match_r(tori, rref):  # type: ignore[no-untyped-def]
-    r = rref["triang"]
-    for k in range(2):
-        normals, centers = surface_normals(tori, k)
-        ours_rows = np.flatnonzero(tori.shape(k).triangles.state == REGULAR)
-        r_rows = np.flatnonzero(r[:, 8 + k] == 2)
-        assert len(ours_rows) == len(r_rows) == len(rref[f"normals_{k}"])
-        idx = row_index(tori.spectrum.triangles.vertices[ours_rows], r[r_rows, :3] - 1)
-        assert (idx >= 0).all()
-        np.testing.assert_allclose(normals[idx], rref[f"normals_{k}"], rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(centers[idx], rref[f"centers_{k}"], rtol=1e-12, atol=1e-12)
-
-
+# R's volumes, components, inashape3d and surfaceNormals: tests/test_rcompat.py
 def test_betti_of_the_tori(tori):  # type: ignore[no-untyped-def]
     spec = tori.spectrum
     assert spec.at(0.3).betti == (2, 2, 0)

@@ -11,7 +11,7 @@ from scipy.spatial import ConvexHull
 from alphashape3d_plugins import EXTERIOR, INTERIOR, AlphaSpectrum, State, alpha_shape
 from alphashape3d_plugins.rcompat import ashape3d
 
-from .conftest import row_index
+from .helpers import row_index
 
 RHO_RTOL = 1e-7  # R's determinant formulas lose digits (README of the reference)
 
@@ -34,7 +34,7 @@ def test_tables_match_r(rref, table, k, flags, radii):  # type: ignore[no-untype
     mine = getattr(ours, table)
     assert ours.columns[table] == cols
     assert len(mine) == len(r)
-    idx = row_index(mine[:, :k], r[:, :k] - 1)
+    idx = row_index(mine[:, :k], r[:, :k])  # rcompat's tables are R's: 1-based
     assert (idx >= 0).all(), "simplex sets differ from R's"
     assert len(np.unique(idx)) == len(idx)
     mine = mine[idx]
@@ -49,7 +49,7 @@ def test_tables_match_r(rref, table, k, flags, radii):  # type: ignore[no-untype
 def test_vertex_table_matches_r(rref):  # type: ignore[no-untyped-def]
     ours = ashape3d(rref.points, alpha=rref.alphas, backend="scipy")
     r = rref["vertex"]
-    np.testing.assert_array_equal(ours.vertex[:, 0], r[:, 0] - 1)
+    np.testing.assert_array_equal(ours.vertex[:, 0], r[:, 0])
     np.testing.assert_array_equal(ours.vertex[:, 1], r[:, 1])
     np.testing.assert_allclose(ours.vertex[:, 2:4], r[:, 2:4], rtol=RHO_RTOL)
     np.testing.assert_array_equal(ours.vertex[:, 4:], r[:, 4:])
