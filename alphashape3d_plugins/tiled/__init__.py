@@ -1,0 +1,569 @@
+"""The exact alpha shape of clouds too large for one process: tiles with halos, on Dask.
+
+:class:`TiledAlphaSpectrum` bins the points into a grid of tiles, each holding every point
+within ``2 * alpha_max`` (plus a rounding margin) of its core box; every tile is triangulated
+by the compiled CGAL kernel on the user's own float64 coordinates, keeps what it owns (the
+simplices whose lowest-index vertex lies in its half-open core box) and stores it in the work
+directory. For every ``alpha <= alpha_max`` the result equals the monolithic
+``AlphaSpectrum(points, backend="cgal").at(alpha)`` exactly: same simplices, same states
+(docs/scale.md gives the argument and its limits). Needs ``dask[distributed]``
+(``pip install alphashape3d-plugins[tiled]``).
+
+Examples
+--------
+>>> import numpy as np
+>>> from alphashape3d_plugins.tiled import TiledAlphaSpectrum     # doctest: +SKIP
+>>> pts = np.random.default_rng(0).random((20000, 3))              # doctest: +SKIP
+>>> with TiledAlphaSpectrum(pts, alpha_max=0.05, tiles=(2, 2, 1)) as ts:  # doctest: +SKIP
+...     s = ts.at(0.04)
+...     print(s.volume, s.n_components)
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+import os
+import shutil
+import tempfile
+import warnings
+from collections.abc import Callable
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from .._validate import check_alpha
+from ..tables import REGULAR
+from . import worker
+from .partition import bounds, choose_grid, halo_width, open_source, partition
+
+__all__ = ["TiledAlphaSpectrum", "TiledAlphaShape", "TileError"]
+
+log = logging.getLogger(__name__)
+
+#: Halo points per core point above which the tiling is pointless: AlphaSpectrum is better.
+HALO_WARN = 3.0
+
+Progress = Callable[[str, int, int], None]
+
+
+class TileError(RuntimeError):
+    """A tile failed on its worker (after Dask's retry)."""
+
+
+def _require_distributed():  # type: ignore[no-untyped-def]
+    try:
+        import distributed
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise ImportError("the tiled spectrum needs dask.distributed: pip install "
+                          "'alphashape3d-plugins[tiled]' (or pip install 'dask[distributed]')"
+                          ) from exc
+    return distributed
+
+
+class _Run:
+    """Submits one task per tile, waits, names the tile that failed."""
+
+    def __init__(self, client: Any, progress: Progress | None) -> None:
+        self.client = client
+        self.progress = progress
+        self._ids = itertools.count()
+
+    def map(self, label: str, fn: Callable[..., Any], tiles: list[int], *args: Any,
+            per_tile: dict[int, tuple[Any, ...]] | None = None) -> dict[int, Any]:
+        distributed = _require_distributed()
+        run = next(self._ids)
+        futs = {}
+        for k in tiles:
+            extra = per_tile[k] if per_tile is not None else ()
+            fut = self.client.submit(fn, *args[:1], k, *args[1:], *extra,
+                                     key=f"tiled-{label}-{os.getpid()}-{id(self)}-{run}-{k}",
+                                     retries=1, pure=False)
+            futs[fut.key] = (k, fut)
+        out: dict[int, Any] = {}
+        done = 0
+        try:
+            for fut in distributed.as_completed([f for _, f in futs.values()]):
+                k = futs[fut.key][0]
+                if fut.status != "finished":
+                    exc = fut.exception()
+                    raise TileError(f"tile {k} failed twice during {label}: "
+                                    f"{type(exc).__name__}: {exc}") from exc
+                out[k] = fut.result()
+                done += 1
+                if self.progress is not None:
+                    self.progress(label, done, len(tiles))
+        finally:
+            for _, f in futs.values():
+                f.release()
+        return out
+
+
+class TiledAlphaSpectrum:
+    """The alpha spectrum up to ``alpha_max`` of a cloud split into tiles, on Dask.
+
+    Parameters
+    ----------
+    source : ndarray (n, 3), path of a ``.npy`` file (memory-mapped), path(s) of LAS/LAZ
+        files (read in chunks with laspy, never whole), or a dask array of shape (n, 3)
+        Point indices are rows in input order (files concatenated in the order given).
+    alpha_max : float
+        Largest alpha that will be asked for (a radius, > 0). It sets the halo: each tile
+        holds every point within ``2 * alpha_max`` of its core box.
+    tiles : (nx, ny, nz), optional
+        Tile grid over the bounding box. Default: boxes of about ``tile_points`` points.
+    tile_points : int, optional
+        Target points per tile core when ``tiles`` is None (default 300 000: the kernel then
+        peaks well under 2 GB per worker).
+    client : distributed.Client, optional
+        Any Dask client (LocalCluster, dask-jobqueue, Kubernetes, SSH: the work directory must
+        then be on a file system all workers see). Default: a ``LocalCluster`` with one
+        single-threaded worker process per core, closed by :meth:`close`.
+    workdir : path, optional
+        Where tiles and results are stored. Default: a temporary folder, removed by
+        :meth:`close` (or the ``with`` block).
+    backend : {"cgal", "auto"}
+        Only the compiled kernel is exact across tiles; ``"scipy"`` is refused.
+    n_workers, memory_limit
+        For the default LocalCluster only (``memory_limit`` per worker, Dask's syntax).
+    progress : callable(stage, done, total), optional
+        Called as tiles finish (stages ``"partition"``, ``"build"``, ``"shape"``...).
+
+    Raises
+    ------
+    ValueError
+        Bad source or alpha_max, ``backend="scipy"``, no compiled kernel.
+
+    Notes
+    -----
+    Values above ``alpha_max`` are not decided locally (a tile may hold spurious large cells
+    near its border), so :meth:`at` refuses ``alpha > alpha_max``. Betti numbers b1 and b2 are
+    not offered (they are not sums of local counts; see docs/scale.md).
+    """
+
+    def __init__(self, source: Any, alpha_max: float, *, tiles: tuple[int, int, int] | None = None,
+                 tile_points: int | None = None, client: Any = None,
+                 workdir: str | os.PathLike[str] | None = None, backend: str = "cgal",
+                 n_workers: int | None = None, memory_limit: str | float = "auto",
+                 progress: Progress | None = None) -> None:
+        if backend == "scipy":
+            raise ValueError(
+                "backend='scipy' cannot be tiled: qhull's tie-break for degenerate input is not "
+                "shared across tiles, so tiles could disagree; the tiled spectrum needs the "
+                "compiled CGAL kernel (backend='cgal'), whose exact predicates and symbolic "
+                "perturbation decide every tie the same way in every tile")
+        if backend not in ("cgal", "auto"):
+            raise ValueError(f"backend must be 'cgal' (or 'auto'), got {backend!r}")
+        from ..backends import kernel_available
+
+        if not kernel_available():
+            raise ValueError("the tiled spectrum needs the compiled CGAL kernel, which is not "
+                             "built (see the install notes): AlphaSpectrum(backend='scipy') "
+                             "works without it, on one machine")
+        self.alpha_max = check_alpha(alpha_max)
+        self.progress = progress
+        self._own_workdir = workdir is None
+        self.workdir = Path(tempfile.mkdtemp(prefix="alphashape3d-tiled-")) if workdir is None \
+            else Path(workdir)
+        self.workdir.mkdir(parents=True, exist_ok=True)
+        self._own_client = client is None
+        self._cluster = None
+        self._closed = False
+        self._shapes = itertools.count()
+        try:
+            self.source = open_source(source)
+            self.n_points = self.source.n
+            if self.n_points < 1:
+                raise ValueError("source holds no points")
+            if client is None:
+                client = self._start_cluster(n_workers, memory_limit)
+            self.client = client
+            self._run = _Run(client, progress)
+            self._build(tiles, tile_points)
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ set-up
+    def _start_cluster(self, n_workers: int | None, memory_limit: str | float) -> Any:
+        distributed = _require_distributed()
+        import dask
+
+        n = n_workers or os.cpu_count() or 1
+        with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+            self._cluster = distributed.LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
+                dashboard_address=None, local_directory=str(self.workdir / "dask"))
+        return distributed.Client(self._cluster)
+
+    def _build(self, tiles: tuple[int, int, int] | None, tile_points: int | None) -> None:
+        lo, hi = bounds(self.source)
+        self.bounds = (lo, hi)
+        halo = halo_width(self.alpha_max, lo, hi)
+        self.grid = choose_grid(lo, hi, self.n_points, halo, tiles=tiles,
+                                tile_points=tile_points)
+        total = self.n_points
+
+        def report(done: int) -> None:
+            if self.progress is not None:
+                self.progress("partition", done, total)
+
+        self.tile_points = partition(self.source, self.grid, self.workdir, report)
+        self.halo_overhead = float(self.tile_points.sum() / max(self.n_points, 1) - 1.0)
+        edges = [float(p[1] - p[0]) for p in self.grid.planes if len(p) > 1 and p[1] > p[0]]
+        if self.grid.n_tiles > 1 and self.halo_overhead > HALO_WARN:
+            warnings.warn(
+                f"alpha_max = {self.alpha_max:g} is not small against the tiles "
+                f"(tile edge {min(edges):.3g}, halo {halo:.3g}): halos hold "
+                f"{self.halo_overhead:.1f} points per core point. Use fewer, larger tiles, "
+                "or AlphaSpectrum(points, backend='cgal') if the cloud fits in memory",
+                RuntimeWarning, stacklevel=3)
+        gd = self.grid.to_dict()
+        tiles_all = list(range(self.grid.n_tiles))
+        self.tile_summaries = self._run.map("build", worker.build_tile, tiles_all,
+                                            str(self.workdir), gd, self.alpha_max)
+
+    # ------------------------------------------------------------------ basic facts
+    def __repr__(self) -> str:
+        return (f"TiledAlphaSpectrum(n={self.n_points}, alpha_max={self.alpha_max!r}, "
+                f"tiles={self.grid.shape}, workdir={str(self.workdir)!r})")
+
+    def __enter__(self) -> TiledAlphaSpectrum:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the LocalCluster it started and remove the temporary work directory."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._own_client and getattr(self, "client", None) is not None:
+            try:
+                self.client.close()
+            finally:
+                if self._cluster is not None:
+                    self._cluster.close()
+        if self._own_workdir:
+            shutil.rmtree(self.workdir, ignore_errors=True)
+
+    @property
+    def n_tiles(self) -> int:
+        return self.grid.n_tiles
+
+    def peak_worker_memory_mb(self) -> float:
+        """Largest peak resident set measured by a worker while building a tile (MB)."""
+        return max(s["peak_rss_mb"] for s in self.tile_summaries.values())
+
+    def at(self, alpha: float) -> TiledAlphaShape:
+        """The alpha shape at radius ``alpha`` (0 < alpha <= alpha_max).
+
+        Raises
+        ------
+        ValueError
+            ``alpha`` above ``alpha_max``: states there are not decided by the tiles.
+        """
+        value = check_alpha(alpha)
+        if value > self.alpha_max:
+            raise ValueError(
+                f"alpha = {value!r} is above alpha_max = {self.alpha_max!r}: the tiles hold "
+                "halos of 2 * alpha_max, which decide the shape only for alpha <= alpha_max; "
+                "build TiledAlphaSpectrum with a larger alpha_max")
+        return TiledAlphaShape(self, value, str(next(self._shapes)))
+
+
+class _Simplices:
+    """Owned non-EXTERIOR simplices at one alpha: ``vertices`` (global indices), ``state``."""
+
+    def __init__(self, vertices: NDArray[np.int64], state: NDArray[np.uint8]) -> None:
+        vertices.setflags(write=False)
+        state.setflags(write=False)
+        self.vertices = vertices
+        self.state = state
+
+    def __len__(self) -> int:
+        return len(self.state)
+
+    def count(self, state: int) -> int:
+        return int(np.count_nonzero(self.state == state))
+
+
+class TiledAlphaShape:
+    """The shape at one alpha of a :class:`TiledAlphaSpectrum` (use :meth:`~TiledAlphaSpectrum.at`).
+
+    Sums (``volume``, ``area``, ``euler_characteristic``) and ``n_components`` travel as small
+    per-tile summaries; arrays (``components``, the simplex lists, ``mesh()``) are gathered from
+    the work directory on first use. ``tetrahedra``, ``triangles``, ``edges`` list the simplices
+    that are not EXTERIOR, ``vertices`` has one row per input point.
+    """
+
+    def __init__(self, spectrum: TiledAlphaSpectrum, alpha: float, tag: str) -> None:
+        self.spectrum = spectrum
+        self.alpha = float(alpha)
+        self._tag = tag
+
+    def __repr__(self) -> str:
+        return f"TiledAlphaShape(alpha={self.alpha!r}, n={self.spectrum.n_points})"
+
+    @property
+    def _tiles(self) -> list[int]:
+        return list(range(self.spectrum.n_tiles))
+
+    def _dir(self, k: int) -> Path:
+        return worker.shape_dir(self.spectrum.workdir, self._tag, k)
+
+    @cached_property
+    def _summaries(self) -> dict[int, dict[str, Any]]:
+        sp = self.spectrum
+        return sp._run.map("shape", worker.shape_tile, self._tiles, str(sp.workdir),
+                           self.alpha, self._tag)
+
+    def _gather(self, *names: str) -> list[NDArray]:
+        self._summaries  # noqa: B018 - computes the tiles first
+        parts: list[list[NDArray]] = [[] for _ in names]
+        for k in self._tiles:
+            for i, n in enumerate(names):
+                parts[i].append(np.load(self._dir(k) / f"{n}.npy"))
+        return [np.concatenate(p) for p in parts]
+
+    # ------------------------------------------------------------------ sums
+    @cached_property
+    def volume(self) -> float:
+        """Volume of the union of the shape's tetrahedra (sum over tiles)."""
+        return float(sum(s["volume"] for s in self._summaries.values()))
+
+    @cached_property
+    def area(self) -> float:
+        """Area of the boundary (the regular triangles; sum over tiles)."""
+        return float(sum(s["area"] for s in self._summaries.values()))
+
+    @cached_property
+    def euler_characteristic(self) -> int:
+        """V - E + F - T of the alpha-complex, from the owned counts."""
+        c = [s["counts"] for s in self._summaries.values()]
+        return int(sum(x["V"] - x["E"] + x["F"] - x["T"] for x in c))
+
+    # ------------------------------------------------------------------ components
+    @cached_property
+    def _merge(self) -> dict[str, Any]:
+        """Union-find over the links between tiles: canonical id of every linked root."""
+        sp = self.spectrum
+        links = [s["links"] for s in self._summaries.values() if len(s["links"])]
+        links_a = np.concatenate(links) if links else np.zeros((0, 3), dtype=np.int64)
+        h, r, owner = links_a[:, 0], links_a[:, 1], links_a[:, 2]
+        asks: dict[int, tuple[Any, ...]] = {}
+        order = np.argsort(owner, kind="stable")
+        hs, os_ = h[order], owner[order]
+        cuts = np.flatnonzero(np.r_[True, os_[1:] != os_[:-1]]) if len(os_) else []
+        for s, e in zip(cuts, np.r_[cuts[1:], len(os_)] if len(os_) else []):
+            asks[int(os_[s])] = (np.unique(hs[s:e]),)
+        got = sp._run.map("merge", worker.lookup_roots, sorted(asks), str(sp.workdir),
+                          self._tag, per_tile=asks)
+        hh = [asks[k][0] for k in sorted(asks)]
+        rr = [got[k] for k in sorted(asks)]
+        a = np.r_[h, *hh] if hh else h
+        b = np.r_[r, *rr] if rr else r
+        nodes, inv = np.unique(np.r_[a, b], return_inverse=True)
+        ia, ib = inv[:len(a)], inv[len(a):]
+        g = coo_matrix((np.ones(len(ia), dtype=np.int8), (ia, ib)),
+                       shape=(len(nodes), len(nodes)))
+        n_cc, cc = connected_components(g, directed=False)
+        canon = np.full(n_cc, np.iinfo(np.int64).max, dtype=np.int64)
+        np.minimum.at(canon, cc, nodes)
+        roots_in_graph = np.unique(b)
+        n_roots = sum(s["n_roots"] for s in self._summaries.values())
+        return {"nodes": nodes, "canon": canon[cc], "n": int(n_roots - len(roots_in_graph)
+                                                            + n_cc)}
+
+    def _canonical(self, roots: NDArray[np.int64]) -> NDArray[np.int64]:
+        m = self._merge
+        nodes, canon = m["nodes"], m["canon"]
+        if not len(nodes):
+            return roots.copy()
+        pos = np.minimum(np.searchsorted(nodes, roots), len(nodes) - 1)
+        return np.where(nodes[pos] == roots, canon[pos], roots)
+
+    @cached_property
+    def n_components(self) -> int:
+        """Number of components, isolated points not counted (as ``AlphaShape``)."""
+        return self._merge["n"]
+
+    @cached_property
+    def _labels(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """(sorted canonical roots in label order -> label, volume per label)."""
+        roots, cnt, first, vol = self._gather("roots", "r_count", "r_first", "r_vol")
+        c = self._canonical(roots)
+        uc, inv = np.unique(c, return_inverse=True)
+        size = np.bincount(inv, weights=cnt, minlength=len(uc)).astype(np.int64)
+        fst = np.full(len(uc), np.iinfo(np.int64).max, dtype=np.int64)
+        np.minimum.at(fst, inv, first)
+        volume = np.bincount(inv, weights=vol, minlength=len(uc))
+        order = np.lexsort((fst, -size))
+        label = np.empty(len(uc), dtype=np.int64)
+        label[order] = np.arange(len(uc))
+        return uc, label, volume[order]  # type: ignore[return-value]
+
+    @cached_property
+    def components(self) -> NDArray[np.int64]:
+        """Component label of every input point, shape (n,): 0 = the component with most
+        points (ties: the smallest first index), -1 = isolated (as ``AlphaShape``)."""
+        uc, label, _ = self._labels  # type: ignore[misc]
+        ids, root = self._gather("inp_ids", "inp_root")
+        out = np.full(self.spectrum.n_points, -1, dtype=np.int64)
+        ok = root >= 0
+        c = self._canonical(root[ok])
+        out[ids[ok]] = label[np.searchsorted(uc, c)]
+        out.setflags(write=False)
+        return out
+
+    def volume_by_component(self) -> NDArray[np.float64]:
+        """Volume of each component, shape (n_components,), in label order."""
+        return self._labels[2].copy()  # type: ignore[misc]
+
+    # ------------------------------------------------------------------ simplices
+    @cached_property
+    def tetrahedra(self) -> _Simplices:
+        return _Simplices(*self._gather("tet", "tet_state"))
+
+    @cached_property
+    def triangles(self) -> _Simplices:
+        return _Simplices(*self._gather("tri", "tri_state"))
+
+    @cached_property
+    def edges(self) -> _Simplices:
+        return _Simplices(*self._gather("edge", "edge_state"))
+
+    @cached_property
+    def vertices(self) -> _Simplices:
+        ids, state = self._gather("inp_ids", "inp_state")
+        out = np.zeros(self.spectrum.n_points, dtype=np.uint8)
+        out[ids] = state
+        return _Simplices(np.arange(self.spectrum.n_points, dtype=np.int64), out)
+
+    # ------------------------------------------------------------------ queries
+    def contains(self, points: ArrayLike) -> NDArray[np.bool_]:
+        """True for every query inside or on the union of the shape's tetrahedra; each query
+        is answered by the tile whose core box holds it (exact point location)."""
+        from .._validate import as_queries
+
+        q = as_queries(points)
+        sp = self.spectrum
+        lo, hi = sp.bounds
+        res = np.zeros(len(q), dtype=bool)
+        inbox = np.flatnonzero((q >= lo).all(axis=1) & (q <= hi).all(axis=1))
+        if not len(inbox):
+            return res
+        tile = sp.grid.core_tile(q[inbox])
+        per: dict[int, tuple[Any, ...]] = {}
+        rows: dict[int, NDArray[np.int64]] = {}
+        for k in np.unique(tile):
+            sel = inbox[tile == k]
+            rows[int(k)] = sel
+            per[int(k)] = (q[sel],)
+        got = sp._run.map("contains", worker.contains_tile, sorted(per), str(sp.workdir),
+                          self.alpha, per_tile=per)
+        for k, sel in rows.items():
+            res[sel] = got[k]
+        return res
+
+    # ------------------------------------------------------------------ mesh
+    def _faces(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        faces, low = self._gather("faces", "face_low")
+        key = np.sort(faces, axis=1)
+        order = np.lexsort((key[:, 2], key[:, 1], key[:, 0]))
+        return faces[order], low[order]
+
+    def _mesh_points(self, vids: NDArray[np.int64]) -> NDArray[np.float64]:
+        ids, pts = self._gather("mesh_ids", "mesh_pts")
+        uid, first = np.unique(ids, return_index=True)
+        return pts[first][np.searchsorted(uid, vids)]
+
+    def mesh(self, *, manifold: bool = True) -> Any:
+        """The boundary as the same :class:`~alphashape3d_plugins.mesh.TriangleMesh` as
+        ``AlphaShape.mesh(mode="regularized")`` (faces sorted by their vertex indices), when
+        it fits in memory. ``manifold=True`` applies the core's manifold repair to the merged
+        faces; for meshes that do not fit use :meth:`write_ply`."""
+        from ..mesh import TriangleMesh
+
+        faces, low = self._faces()
+        comp = self.components
+        if manifold and len(faces):
+            from ..mesh import split_nonmanifold
+
+            local, inv = np.unique(faces, return_inverse=True)
+            coords = self._mesh_points(local)
+            new_faces, old = split_nonmanifold(inv.reshape(-1, 3), coords)
+            faces_ids, vertex_ids = new_faces, local[old]
+            coords = coords[old]
+        else:
+            vertex_ids, inv = np.unique(faces, return_inverse=True)
+            faces_ids = inv.reshape(-1, 3)
+            coords = self._mesh_points(vertex_ids)
+        return TriangleMesh(
+            vertices=coords, faces=faces_ids, vertex_ids=vertex_ids,
+            face_class=np.full(len(faces), REGULAR, dtype=np.uint8), face_alpha=low,
+            face_component=comp[faces.min(axis=1)] if len(faces) else np.zeros(0, np.int64),
+            vertex_component=comp[vertex_ids], alpha=self.alpha)
+
+    def write_ply(self, path: str | os.PathLike[str]) -> Path:
+        """Write the boundary (regular faces, outward, ``manifold=False``) as binary PLY,
+        faces streamed tile by tile: the client holds the vertex list (32 bytes per mesh
+        vertex), never all faces. Vertices: ``double x, y, z`` and ``int input_index``
+        (row in the input cloud); faces: ``list uchar int vertex_indices``."""
+        sp = self.spectrum
+        vids = self._gather("mesh_ids")[0]
+        index = np.unique(vids)
+        del vids
+        tmp = sp.workdir / f"ply-{self._tag}"
+        tmp.mkdir(exist_ok=True)
+        np.save(tmp / "index.npy", index)
+        per = {k: (str(tmp / "index.npy"), str(tmp / f"{k:06d}.bin")) for k in self._tiles}
+        counts = sp._run.map("ply", worker.ply_tile, self._tiles, str(sp.workdir), self._tag,
+                             per_tile=per)
+        n_faces = sum(counts.values())
+        if len(index) >= 2**31:
+            raise ValueError("the mesh has more than 2^31 vertices: PLY int indices overflow")
+        coords = self._mesh_points(index)
+        vert = np.zeros(len(index), dtype=[("x", "<f8"), ("y", "<f8"), ("z", "<f8"),
+                                           ("input_index", "<i8")])
+        vert["x"], vert["y"], vert["z"] = coords.T
+        vert["input_index"] = index
+        del coords
+        header = ("ply\nformat binary_little_endian 1.0\ncomment alphashape3d-plugins tiled, "
+                  f"alpha {self.alpha!r}\nelement vertex {len(index)}\nproperty double x\n"
+                  "property double y\nproperty double z\nproperty int64 input_index\n"
+                  f"element face {n_faces}\nproperty list uchar int vertex_indices\n"
+                  "end_header\n")
+        path = Path(path)
+        part = path.with_name(path.name + ".part")
+        with open(part, "wb") as fh:
+            fh.write(header.encode("ascii"))
+            vert.tofile(fh)
+            del vert
+            for k in self._tiles:
+                with open(per[k][1], "rb") as src:
+                    shutil.copyfileobj(src, fh, 1 << 22)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(part, path)
+        shutil.rmtree(tmp, ignore_errors=True)
+        return path
+
+    def summary(self) -> dict[str, Any]:
+        """The small numbers, as a JSON-ready dict."""
+        return {"alpha": self.alpha, "volume": self.volume, "area": self.area,
+                "n_components": self.n_components,
+                "euler_characteristic": self.euler_characteristic,
+                "tiles": list(self.spectrum.grid.shape), "n_points": self.spectrum.n_points,
+                "alpha_max": self.spectrum.alpha_max}
+
+
+def _json(obj: Any) -> str:  # pragma: no cover - debugging aid
+    return json.dumps(obj, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o))

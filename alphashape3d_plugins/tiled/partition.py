@@ -1,0 +1,259 @@
+"""The partition pass: stream the points once, bin them into tiles with halos in ``workdir``.
+
+A tile is a half-open core box of a regular grid over the cloud's bounding box plus every point
+within ``halo`` (>= 2 * alpha_max, plus a rounding margin) of that box, in every axis (a box
+halo contains the Euclidean one). Points are read in chunks of ``chunk`` rows, in input order,
+so each tile's file lists its points by increasing global index: tiles triangulate the user's
+own float64 coordinates, in the same relative order everywhere.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["TileGrid", "Source", "open_source", "choose_grid", "partition"]
+
+log = logging.getLogger(__name__)
+
+#: Rows per chunk of the partition pass (about 100 MB of work arrays per chunk).
+CHUNK = 1_000_000
+#: Relative rounding margin added to the halo width 2 * alpha_max.
+HALO_MARGIN = 1e-7
+LAS_SUFFIXES = (".las", ".laz")
+
+
+@dataclass(frozen=True)
+class TileGrid:
+    """A regular grid of core boxes over the bounding box, with a halo width.
+
+    ``planes[a]`` are the ``shape[a] + 1`` plane coordinates along axis ``a``; the core box of
+    tile index ``i`` along that axis is ``[planes[i], planes[i + 1])`` (the last one closed).
+    Points are assigned to core tiles by ``searchsorted`` on the planes: an exact rule, the same
+    in the partition pass and in every tile.
+    """
+
+    planes: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+    halo: float
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        return tuple(len(p) - 1 for p in self.planes)  # type: ignore[return-value]
+
+    @property
+    def n_tiles(self) -> int:
+        nx, ny, nz = self.shape
+        return nx * ny * nz
+
+    def tile_id(self, ijk: NDArray[np.int64]) -> NDArray[np.int64]:
+        nx, ny, nz = self.shape
+        return (ijk[..., 0] * ny + ijk[..., 1]) * nz + ijk[..., 2]
+
+    def tile_index(self, k: int) -> tuple[int, int, int]:
+        nx, ny, nz = self.shape
+        return k // (ny * nz), (k // nz) % ny, k % nz
+
+    def core_axis(self, coord: NDArray[np.float64], a: int) -> NDArray[np.int64]:
+        p = self.planes[a]
+        return np.clip(np.searchsorted(p, coord, side="right") - 1, 0, len(p) - 2)
+
+    def core_tile(self, pts: NDArray[np.float64]) -> NDArray[np.int64]:
+        """Tile id of the core box holding each point (points outside: the nearest box)."""
+        ijk = np.stack([self.core_axis(pts[:, a], a) for a in range(3)], axis=-1)
+        return self.tile_id(ijk)
+
+    def halo_range(self, coord: NDArray[np.float64], a: int
+                   ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """First and last tile index along axis ``a`` whose core box, grown by the halo,
+        holds each coordinate."""
+        p = self.planes[a]
+        n = len(p) - 1
+        lo = np.clip(np.searchsorted(p[1:], coord - self.halo, side="left"), 0, n - 1)
+        hi = np.clip(np.searchsorted(p[:-1], coord + self.halo, side="right") - 1, 0, n - 1)
+        return lo, hi
+
+    def core_box(self, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        i = self.tile_index(k)
+        lo = np.array([self.planes[a][i[a]] for a in range(3)])
+        hi = np.array([self.planes[a][i[a] + 1] for a in range(3)])
+        return lo, hi
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"planes": [p.tolist() for p in self.planes], "halo": self.halo}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> TileGrid:
+        return cls(tuple(np.asarray(p, dtype=np.float64) for p in d["planes"]),  # type: ignore[arg-type]
+                   float(d["halo"]))
+
+
+# ---------------------------------------------------------------------------------- sources
+class Source:
+    """Points read in chunks: an (n, 3) array (memory-mapped .npy included), LAS/LAZ files
+    (laspy's chunked reader) or a dask array. ``chunks()`` yields float64 (k, 3) blocks in
+    input order; ``n`` is the number of points."""
+
+    def __init__(self, kind: str, obj: Any, n: int, description: str) -> None:
+        self.kind, self.obj, self.n, self.description = kind, obj, n, description
+
+    def chunks(self, size: int = CHUNK) -> Iterator[NDArray[np.float64]]:
+        if self.kind == "array":
+            for s in range(0, self.n, size):
+                yield _as_block(self.obj[s:s + size])
+        elif self.kind == "dask":
+            arr = self.obj
+            for s in range(0, self.n, size):
+                yield _as_block(np.asarray(arr[s:s + size].compute()))
+        else:  # las
+            import laspy
+
+            for path in self.obj:
+                with laspy.open(path) as reader:
+                    for pts in reader.chunk_iterator(size):
+                        yield _as_block(np.stack([np.asarray(pts.x), np.asarray(pts.y),
+                                                  np.asarray(pts.z)], axis=1))
+
+
+def _as_block(block: Any) -> NDArray[np.float64]:
+    arr = np.asarray(block)
+    if arr.dtype.kind not in "fiu":
+        raise ValueError(f"points must be real numbers, got dtype {arr.dtype}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        raise ValueError("points must be finite: the source holds NaN or inf coordinates")
+    return arr
+
+
+def open_source(source: Any) -> Source:
+    """Recognise ``source`` (see :class:`TiledAlphaSpectrum`) without reading its points."""
+    if isinstance(source, (str, os.PathLike)):
+        source = [source]
+    if isinstance(source, Sequence) and source and all(
+            isinstance(s, (str, os.PathLike)) for s in source):
+        paths = [Path(s) for s in source]
+        for p in paths:
+            if not p.is_file():
+                raise ValueError(f"source: no such file {str(p)!r}")
+        if len(paths) == 1 and paths[0].suffix.lower() == ".npy":
+            arr = np.load(paths[0], mmap_mode="r")
+            return _array_source(arr, f"memory-mapped {paths[0].name}")
+        bad = [str(p) for p in paths if p.suffix.lower() not in LAS_SUFFIXES]
+        if bad:
+            raise ValueError(f"source files must be one .npy or LAS/LAZ files (.las, .laz), "
+                             f"got {bad[:3]}")
+        import laspy
+
+        n = 0
+        for p in paths:
+            with laspy.open(p) as reader:
+                n += int(reader.header.point_count)
+        return Source("las", paths, n, f"{len(paths)} LAS/LAZ file(s)")
+    if type(source).__module__.split(".")[0] == "dask":
+        if source.ndim != 2 or source.shape[1] != 3:
+            raise ValueError(f"points must have shape (n, 3), got {source.shape}")
+        return Source("dask", source, int(source.shape[0]), "dask array")
+    arr = source if isinstance(source, np.ndarray) else np.asarray(source)
+    return _array_source(arr, "array")
+
+
+def _array_source(arr: NDArray, what: str) -> Source:
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"points must have shape (n, 3), got {arr.shape}")
+    return Source("array", arr, len(arr), what)
+
+
+# ---------------------------------------------------------------------------------- the grid
+def choose_grid(lo: NDArray[np.float64], hi: NDArray[np.float64], n: int, halo: float, *,
+                tiles: tuple[int, int, int] | None, tile_points: int | None) -> TileGrid:
+    """Planes of an ``nx x ny x nz`` grid over the box [lo, hi]; without ``tiles``, boxes of
+    about ``tile_points`` points each (assuming uniform density)."""
+    ext = hi - lo
+    if tiles is None:
+        target = int(tile_points or 300_000)
+        n_tiles = max(1, int(np.ceil(n / max(target, 1))))
+        live = ext > 0
+        vol = float(np.prod(ext[live])) if live.any() else 1.0
+        edge = (vol / n_tiles) ** (1.0 / max(int(live.sum()), 1))
+        tiles = tuple(int(max(1, np.ceil(e / edge))) if e > 0 else 1 for e in ext)  # type: ignore[assignment]
+    if len(tiles) != 3 or any(int(t) < 1 for t in tiles):  # type: ignore[arg-type]
+        raise ValueError(f"tiles must be three positive integers (nx, ny, nz), got {tiles!r}")
+    planes = []
+    for a in range(3):
+        k = int(tiles[a])  # type: ignore[index]
+        p = lo[a] + (hi[a] - lo[a]) * (np.arange(k + 1) / k)
+        p[0], p[-1] = lo[a], hi[a]
+        planes.append(p)
+    return TileGrid(tuple(planes), float(halo))  # type: ignore[arg-type]
+
+
+def halo_width(alpha_max: float, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
+    """2 * alpha_max, grown by a relative margin and a few ulps of the coordinates."""
+    scale = float(max(np.abs(lo).max(), np.abs(hi).max(), 1e-300))
+    return 2.0 * alpha_max * (1.0 + HALO_MARGIN) + 16 * np.finfo(float).eps * scale
+
+
+def bounds(src: Source) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Bounding box of the points (one streaming pass)."""
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for block in src.chunks():
+        if len(block):
+            lo = np.minimum(lo, block.min(axis=0))
+            hi = np.maximum(hi, block.max(axis=0))
+    return lo, hi
+
+
+def part_paths(workdir: Path, k: int) -> tuple[Path, Path]:
+    base = workdir / "part"
+    return base / f"{k:06d}.xyz", base / f"{k:06d}.ids"
+
+
+def partition(src: Source, grid: TileGrid, workdir: Path,
+              progress: Any = None) -> NDArray[np.int64]:
+    """Append every point to the raw files of each tile whose halo box holds it; returns the
+    number of points (halo included) per tile."""
+    (workdir / "part").mkdir(parents=True, exist_ok=True)
+    counts = np.zeros(grid.n_tiles, dtype=np.int64)
+    start = 0
+    for block in src.chunks():
+        m = len(block)
+        ranges = [grid.halo_range(block[:, a], a) for a in range(3)]
+        spans = [int((hi - lo).max()) + 1 if m else 0 for lo, hi in ranges]
+        tids, rows = [], []
+        idx = np.arange(m, dtype=np.int64)
+        for dx in range(spans[0]):
+            for dy in range(spans[1]):
+                for dz in range(spans[2]):
+                    i = ranges[0][0] + dx
+                    j = ranges[1][0] + dy
+                    k = ranges[2][0] + dz
+                    ok = (i <= ranges[0][1]) & (j <= ranges[1][1]) & (k <= ranges[2][1])
+                    tids.append(grid.tile_id(np.stack([i[ok], j[ok], k[ok]], axis=-1)))
+                    rows.append(idx[ok])
+        if tids:
+            tid = np.concatenate(tids)
+            row = np.concatenate(rows)
+            order = np.lexsort((row, tid))  # by tile, then input order
+            tid, row = tid[order], row[order]
+            cuts = np.flatnonzero(np.r_[True, tid[1:] != tid[:-1]])
+            ends = np.r_[cuts[1:], len(tid)]
+            for s, e in zip(cuts, ends):
+                k = int(tid[s])
+                r = row[s:e]
+                xyz, ids = part_paths(workdir, k)
+                with open(xyz, "ab") as fh:
+                    fh.write(block[r].tobytes())
+                with open(ids, "ab") as fh:
+                    fh.write((r + start).astype("<i8").tobytes())
+                counts[k] += e - s
+        start += m
+        if progress is not None:
+            progress(start)
+    return counts

@@ -1,0 +1,387 @@
+"""What runs on a worker: triangulate one tile, keep what it owns, answer one alpha.
+
+Every function takes the work directory and a tile id, reads and writes files in the tile's
+folder, and returns a small dict (counts and sums). Large arrays never travel.
+
+Tile tables (``build_tile``): the tile's unique points (first copy of each duplicate, in
+global index order) plus eight *sentinel* points far outside the halo triangulated by the
+compiled kernel on their raw coordinates. The sentinels make every tile three-dimensional
+(empty tiles, tiles of fewer than four points, flat tiles) and put every real simplex inside
+the tile's hull; any simplex with a sentinel has a radius far above ``alpha_max``, so they
+never reach the tables kept. Kept: every triangle and edge with a vertex in the core box and
+entry value <= alpha_max (the others are EXTERIOR at every allowed alpha), the owned
+tetrahedra with radius <= alpha_max, all the tile's cells (for point location), and per core
+point its vertex interval. Interval ends above alpha_max and the top end of hull simplices
+are stored as ``inf`` ("above alpha_max"): they are not decided locally, and no state at an
+alpha <= alpha_max depends on them (docs/scale.md).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from ..tables import (
+    EXTERIOR,
+    INTERIOR,
+    REGULAR,
+    classify_faces,
+    classify_tetrahedra,
+    classify_vertices,
+)
+from .partition import TileGrid, part_paths
+
+__all__ = ["build_tile", "shape_tile", "lookup_roots", "contains_tile", "ply_tile"]
+
+_INF = np.inf
+
+
+def tile_dir(workdir: str | Path, k: int) -> Path:
+    return Path(workdir) / "tiles" / f"{k:06d}"
+
+
+def _save(d: Path, **arrays: NDArray) -> None:
+    for name, arr in arrays.items():
+        np.save(d / f"{name}.npy", np.ascontiguousarray(arr))
+
+
+def _load(d: Path, *names: str, mmap: bool = False) -> list[NDArray]:
+    mode = "r" if mmap else None
+    return [np.load(d / f"{n}.npy", mmap_mode=mode) for n in names]
+
+
+def _kernel():  # type: ignore[no-untyped-def]
+    from .. import _kernel as kernel  # type: ignore[attr-defined]
+
+    if not hasattr(kernel, "spectrum"):
+        raise ValueError("the tiled spectrum needs the compiled CGAL kernel, which is not "
+                         "built: install libcgal-dev libgmp-dev libmpfr-dev libboost-dev and "
+                         "reinstall the package")
+    return kernel
+
+
+def _peak_mb() -> float:
+    """Peak resident set of this worker process so far, MB (Linux reports KiB)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on POSIX
+        return float("nan")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss / (1024.0 * 1024.0) if sys.platform == "darwin" else rss / 1024.0
+
+
+def _maybe_fail(workdir: Path, k: int) -> None:
+    """Test hook: a file ``kill-<k>`` in the work directory makes the worker die once."""
+    marker = Path(workdir) / f"kill-{k}"
+    try:
+        marker.unlink()
+    except FileNotFoundError:
+        return
+    os._exit(17)
+
+
+def sentinels(pts: NDArray[np.float64], alpha_max: float) -> NDArray[np.float64]:
+    """Eight points far outside the halo: corners of the points' box grown by more than its
+    size and 8 alpha_max on every side (slightly skewed, so they are not cospherical)."""
+    if len(pts):
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+    else:
+        lo = hi = np.zeros(3)
+    grow = 2.0 * float((hi - lo).max()) + 8.0 * alpha_max
+    corner = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float)
+    skew = 1.0 + 0.01 * np.arange(8)[:, None] * np.array([1.0, 0.7, 0.3])
+    return np.where(corner > 0, hi + grow * skew, lo - grow * skew)
+
+
+# ---------------------------------------------------------------------------------- build
+def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> dict[str, Any]:
+    """Triangulate tile ``k`` and store what it owns (see the module docstring)."""
+    work = Path(workdir)
+    _maybe_fail(work, k)
+    t_start = time.perf_counter()
+    g = TileGrid.from_dict(grid)
+    d = tile_dir(work, k)
+    d.mkdir(parents=True, exist_ok=True)
+    xyz, idf = part_paths(work, k)
+    if xyz.exists():
+        pts = np.fromfile(xyz, dtype="<f8").reshape(-1, 3)
+        ids = np.fromfile(idf, dtype="<i8")
+    else:
+        pts, ids = np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    core_in = g.core_tile(pts) == k
+    # Duplicates: the first copy (smallest global index; the file is in input order).
+    if len(pts):
+        order = np.lexsort((ids, pts[:, 2], pts[:, 1], pts[:, 0]))
+        srt = pts[order]
+        new = np.r_[True, (srt[1:] != srt[:-1]).any(axis=1)]
+        group = np.cumsum(new) - 1
+        first = order[new]
+        perm = np.argsort(first)  # unique points in global order
+        rank = np.empty_like(perm)
+        rank[perm] = np.arange(len(perm))
+        rep = first[perm]
+        local_of = np.empty(len(pts), dtype=np.int64)
+        local_of[order] = rank[group]
+    else:
+        rep = np.zeros(0, dtype=np.int64)
+        local_of = np.zeros(0, dtype=np.int64)
+    upts = pts[rep]
+    uids = ids[rep]
+    ucore = core_in[rep]
+    m = len(upts)
+    allp = np.ascontiguousarray(np.r_[upts, sentinels(upts, alpha_max)])
+    t = dict(_kernel().spectrum(allp, parallel=False))
+
+    tv, tn, trho = t["tetra_vertices"], t["tetra_neighbors"], t["tetra_rho"]
+    small = np.int32 if len(allp) < 2**31 and len(tv) < 2**31 else np.int64
+    tmin = tv.min(axis=1)
+    own_t = np.flatnonzero((tmin < m) & ucore[np.minimum(tmin, m - 1) if m else 0]
+                           & (trho <= alpha_max)) if m else np.zeros(0, dtype=np.int64)
+
+    def low(prefix: str) -> NDArray[np.float64]:
+        return np.where(t[prefix + "_attached"], t[prefix + "_mu"], t[prefix + "_rho"])
+
+    core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]
+
+    def top(prefix: str) -> NDArray[np.float64]:
+        mu_top = t[prefix + "_Mu"]
+        return np.where(t[prefix + "_on_hull"] | (mu_top > alpha_max), _INF, mu_top)
+
+    def cap(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.where(x > alpha_max, _INF, x)
+
+    fv = t["triangle_vertices"]
+    fkeep = np.flatnonzero(core_pad[fv].any(axis=1) & (fv.max(axis=1) < m)
+                           & (low("triangle") <= alpha_max))
+    ev = t["edge_vertices"]
+    ekeep = np.flatnonzero(core_pad[ev].any(axis=1) & (ev.max(axis=1) < m)
+                           & (low("edge") <= alpha_max))
+    # the core input points (duplicates included) and their unique row
+    inp = np.flatnonzero(core_in)
+    vm = t["vertex_mu"][:m]
+    vtop = np.where(t["vertex_on_hull"][:m] | (t["vertex_Mu"][:m] > alpha_max), _INF,
+                    t["vertex_Mu"][:m])
+    _save(d, pts=allp, ids=uids, core=ucore, owner=g.core_tile(upts),
+          tv=tv.astype(small), tn=tn.astype(small), trho=trho, own_t=own_t,
+          fv=fv[fkeep].astype(small), ft=t["triangle_tetra"][fkeep].astype(small),
+          fo=t["triangle_opposite"][fkeep].astype(small),
+          fatt=t["triangle_attached"][fkeep], frho=cap(t["triangle_rho"][fkeep]),
+          fmu=cap(t["triangle_mu"][fkeep]), fMu=top("triangle")[fkeep],
+          ev=ev[ekeep].astype(small), eatt=t["edge_attached"][ekeep],
+          erho=cap(t["edge_rho"][ekeep]), emu=cap(t["edge_mu"][ekeep]),
+          eMu=top("edge")[ekeep],
+          vmu=cap(vm), vMu=vtop, inp_ids=ids[inp], inp_row=local_of[inp])
+    summary = {"tile": k, "points": int(len(pts)), "core_points": int(len(inp)),
+               "unique": int(m), "core_unique": int(ucore.sum()), "cells": int(len(tv)),
+               "tetrahedra": int(len(own_t)),
+               "triangles": int(np.count_nonzero(core_pad[fv[fkeep, 0]])),
+               "edges": int(np.count_nonzero(core_pad[ev[ekeep, 0]])),
+               "seconds": time.perf_counter() - t_start, "peak_rss_mb": _peak_mb(),
+               "worker_pid": os.getpid()}
+    (d / "summary.json").write_text(json.dumps(summary))
+    return summary
+
+
+# ---------------------------------------------------------------------------------- one alpha
+def _faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArray[np.int64]
+                ) -> NDArray[np.bool_]:
+    """True where (a, b, c, opposite) is an even permutation of the positively oriented cell
+    row: the triangle (a, b, c) faces into that cell (exact, no coordinates)."""
+    seq = np.c_[tri, opposite]
+    pos = np.empty(seq.shape, dtype=np.int8)
+    for j in range(4):
+        pos[:, j] = np.argmax(cells == seq[:, j, None], axis=1)
+    odd = np.zeros(len(seq), dtype=bool)
+    for i in range(4):
+        for j in range(i + 1, 4):
+            odd ^= pos[:, i] > pos[:, j]
+    return ~odd
+
+
+def _volumes(p: NDArray[np.float64], cells: NDArray[np.int64]) -> NDArray[np.float64]:
+    a = p[cells[:, 0]]
+    u, v, w = (p[cells[:, j]] - a for j in (1, 2, 3))
+    return np.abs(np.einsum("ij,ij->i", np.cross(u, v), w)) / 6.0
+
+
+def shape_dir(workdir: str | Path, tag: str, k: int) -> Path:
+    return Path(workdir) / f"at-{tag}" / f"{k:06d}"
+
+
+def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
+    """Classify tile ``k``'s owned simplices at ``alpha``; store them (global indices), the
+    oriented regular faces and the local components; return counts, sums and the links of
+    local components to vertices of other tiles."""
+    work = Path(workdir)
+    _maybe_fail(work, k)
+    d = tile_dir(work, k)
+    out = shape_dir(work, tag, k)
+    out.mkdir(parents=True, exist_ok=True)
+    (pts, ids, core, tv, trho, own_t, fv, ft, fo, fatt, frho, fmu, fMu, ev, eatt, erho, emu,
+     eMu, vmu, vMu, inp_ids, inp_row) = _load(
+        d, "pts", "ids", "core", "tv", "trho", "own_t", "fv", "ft", "fo", "fatt", "frho",
+        "fmu", "fMu", "ev", "eatt", "erho", "emu", "eMu", "vmu", "vMu", "inp_ids", "inp_row")
+    m = len(ids)
+    tv = tv.astype(np.int64)
+    fv = fv.astype(np.int64)
+    ev = ev.astype(np.int64)
+    # tetrahedra
+    cells = tv[own_t]
+    tstate = classify_tetrahedra(trho[own_t], alpha)
+    inside = tstate == INTERIOR
+    vol = _volumes(pts, cells[inside])
+    # triangles (kept: a core vertex, entry <= alpha_max); owned: lowest vertex in the core
+    fstate = classify_faces(np.isinf(fMu), fatt, frho, fmu, fMu, alpha)
+    fown = core[fv[:, 0]]
+    reg = np.flatnonzero(fown & (fstate == REGULAR))
+    a = pts[fv[reg, 0]]
+    nrm = np.cross(pts[fv[reg, 1]] - a, pts[fv[reg, 2]] - a)
+    area = float(0.5 * np.linalg.norm(nrm, axis=1).sum())
+    # outward orientation, read off the first incident cell's vertex order (as the core)
+    ftt = ft[reg].astype(np.int64)
+    first_in = (ftt[:, 1] < 0) | (trho[ftt[:, 0]] < alpha)
+    into0 = _faces_into(tv[ftt[:, 0]], fv[reg], fo[reg, 0].astype(np.int64))
+    faces = fv[reg].copy()
+    turn = into0 == first_in
+    faces[turn] = faces[turn][:, [0, 2, 1]]
+    flow = np.where(fatt[reg], fmu[reg], frho[reg])
+    # edges
+    estate = classify_faces(np.isinf(eMu), eatt, erho, emu, eMu, alpha)
+    eown = core[ev[:, 0]]
+    vstate = classify_vertices(np.isinf(vMu), vmu, vMu, alpha)
+    # local components over every kept edge of the complex (each has a core vertex, so its
+    # state is the whole cloud's); roots are core vertices
+    cx = ev[estate != EXTERIOR]
+    g = coo_matrix((np.ones(len(cx), dtype=np.int8), (cx[:, 0], cx[:, 1])), shape=(m, m))
+    _, lab = connected_components(g, directed=False)
+    deg = np.bincount(cx.ravel(), minlength=m)
+    # root of each label: its smallest core vertex
+    big = np.iinfo(np.int64).max
+    root_of_lab = np.full(lab.max() + 1 if m else 0, big, dtype=np.int64)
+    corev = np.flatnonzero(core & (deg > 0))
+    np.minimum.at(root_of_lab, lab[corev], corev)
+    in_cx = deg > 0
+    vroot = np.full(m, -1, dtype=np.int64)  # global id of the root, -1 isolated
+    okr = in_cx & (root_of_lab[lab] < big) if m else in_cx
+    vroot[okr] = ids[root_of_lab[lab[okr]]]
+    halo_v = np.flatnonzero(in_cx & ~core)
+    owner, = _load(d, "owner")
+    links = np.stack([ids[halo_v], vroot[halo_v], owner[halo_v]], axis=1)
+    # per input point of the core: root; per root: points, first input index, volume
+    proot = vroot[inp_row]
+    cvol_root = vroot[cells[inside].min(axis=1)] if inside.any() else np.zeros(0, np.int64)
+    roots = np.unique(vroot[core & in_cx])
+    ri = np.searchsorted(roots, proot[proot >= 0])
+    r_count = np.bincount(ri, minlength=len(roots)).astype(np.int64)
+    r_first = np.full(len(roots), big, dtype=np.int64)
+    np.minimum.at(r_first, ri, inp_ids[proot >= 0])
+    r_vol = np.bincount(np.searchsorted(roots, cvol_root), weights=vol,
+                        minlength=len(roots)) if len(roots) else np.zeros(0)
+    own_f = np.flatnonzero(fown & (fstate != EXTERIOR))
+    own_e = np.flatnonzero(eown & (estate != EXTERIOR))
+    vid = np.unique(faces)
+    _save(out, tet=ids[cells[tstate != EXTERIOR]], tet_state=tstate[tstate != EXTERIOR],
+          tri=ids[fv[own_f]], tri_state=fstate[own_f], edge=ids[ev[own_e]],
+          edge_state=estate[own_e], inp_ids=inp_ids, inp_state=vstate[inp_row],
+          inp_root=proot, roots=roots, r_count=r_count,
+          r_first=r_first, r_vol=r_vol,
+          faces=ids[faces], face_low=flow, mesh_ids=ids[vid], mesh_pts=pts[vid],
+          core_ids=ids[core], core_root=vroot[core])
+    counts = {
+        "T": int(np.count_nonzero(inside)), "F": int(np.count_nonzero(fstate[fown] != EXTERIOR)),
+        "E": int(np.count_nonzero(estate[eown] != EXTERIOR)), "V": int(np.count_nonzero(core)),
+    }
+    return {"tile": k, "volume": float(vol.sum()), "area": area, "counts": counts,
+            "regular_faces": int(len(reg)), "n_roots": int(len(roots)), "links": links,
+            "mesh_vertices": int(len(vid))}
+
+
+def lookup_roots(workdir: str, k: int, tag: str, gids: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Roots (in tile ``k``, which owns them) of the core vertices ``gids``."""
+    out = shape_dir(workdir, tag, k)
+    core_ids, core_root = _load(out, "core_ids", "core_root")
+    pos = np.searchsorted(core_ids, gids)
+    pos = np.minimum(pos, max(len(core_ids) - 1, 0))
+    if len(gids) and not (core_ids[pos] == gids).all():
+        raise RuntimeError(f"tile {k}: asked for the roots of points it does not own")
+    return core_root[pos]
+
+
+def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float64]
+                  ) -> NDArray[np.bool_]:
+    """Exact membership of queries whose core tile is ``k``: inside or on a closed cell of
+    radius < alpha. The kernel's exact walk finds the cell; a query on that cell's boundary is
+    also tested against the shape's cells around its vertices (exact orientation tests)."""
+    if len(queries) == 0:
+        return np.zeros(0, dtype=bool)
+    kernel = _kernel()
+    d = tile_dir(workdir, k)
+    pts, tv, tn, trho = _load(d, "pts", "tv", "tn", "trho")
+    tv = np.ascontiguousarray(tv, dtype=np.int64)
+    tn = np.ascontiguousarray(tn, dtype=np.int64)
+    q = np.ascontiguousarray(queries, dtype=np.float64)
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(pts[tv].mean(axis=1))
+    start = tree.query(q)[1].astype(np.int64)
+    cell = kernel.locate(pts, tv, tn, q, start)
+    inner = trho < alpha
+    res = np.zeros(len(q), dtype=bool)
+    found = cell >= 0
+    res[found] = inner[cell[found]]
+    check = np.flatnonzero(found & ~res)
+    if len(check) and inner.any():
+        # shape cells sharing a vertex with the located cell (any cell whose closure holds
+        # the query does, when the query is on the located cell's boundary)
+        sc = np.flatnonzero(inner)
+        vert = tv[sc].ravel()
+        order = np.argsort(vert, kind="stable")
+        vs = vert[order]
+        owners = sc[order // 4]
+        qi, cand = [], []
+        for j in range(4):
+            v = tv[cell[check], j]
+            lo = np.searchsorted(vs, v, "left")
+            hi = np.searchsorted(vs, v, "right")
+            cnt = hi - lo
+            rep = np.repeat(np.arange(len(check)), cnt)
+            off = np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            qi.append(rep)
+            cand.append(owners[np.repeat(lo, cnt) + off])
+        qi_a = np.concatenate(qi)
+        cand_a = np.concatenate(cand)
+        key = np.unique(qi_a * np.int64(len(tv)) + cand_a)
+        qi_a, cand_a = key // len(tv), key % len(tv)
+        if len(qi_a):
+            # each candidate as a one-cell triangulation: the exact walk answers "in it"
+            single = tv[cand_a]
+            alone = np.full((len(single), 4), -1, dtype=np.int64)
+            hit = kernel.locate(pts, np.ascontiguousarray(single), alone,
+                                np.ascontiguousarray(q[check[qi_a]]),
+                                np.arange(len(single), dtype=np.int64)) >= 0
+            good = np.zeros(len(check), dtype=bool)
+            np.logical_or.at(good, qi_a, hit)
+            res[check] = good
+    return res
+
+
+def ply_tile(workdir: str, k: int, tag: str, index_ids: str, out_path: str) -> int:
+    """Faces of tile ``k`` as PLY rows (uchar 3, int a, b, c) against the vertex numbering in
+    ``index_ids`` (sorted global ids of the mesh vertices); returns the face count."""
+    faces, = _load(shape_dir(workdir, tag, k), "faces")
+    index = np.load(index_ids, mmap_mode="r")
+    rows = np.searchsorted(index, faces.ravel()).reshape(-1, 3)
+    rec = np.zeros(len(rows), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    rec["n"] = 3
+    rec["v"] = rows
+    rec.tofile(out_path)
+    return int(len(rows))
