@@ -1,0 +1,334 @@
+"""TiledAlphaSpectrum equals the monolithic spectrum exactly for alpha <= alpha_max.
+
+One LocalCluster of 2 single-threaded workers for the whole module. The monolithic reference is
+``AlphaSpectrum(points, backend="cgal")`` on clouds whose coordinates survive its centring
+exactly (dyadic or integer data, or random floats in general position), and the kernel on the
+raw coordinates for the interval test.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from alphashape3d_plugins import AlphaSpectrum, kernel_available  # noqa: E402
+
+if not kernel_available():  # pragma: no cover
+    pytest.skip("the tiled spectrum needs the compiled kernel", allow_module_level=True)
+
+from alphashape3d_plugins.tiled import TiledAlphaSpectrum, TileError, worker  # noqa: E402
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, memory_limit="2GB")
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+# ---------------------------------------------------------------------------------- clouds
+def random_cloud(n=3000, seed=0):
+    return np.random.default_rng(seed).random((n, 3))
+
+
+def clustered_cloud(seed=1):
+    rng = np.random.default_rng(seed)
+    centres = rng.random((6, 3)) * 4
+    return np.concatenate([c + 0.15 * rng.standard_normal((400, 3)) for c in centres])
+
+
+def grid_cloud(k=8):
+    """Integer grid 0..k-1; with k-1 tiles per axis every tile plane is a grid plane."""
+    g = np.arange(float(k))
+    return np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+
+
+def on_planes_cloud(seed=2):
+    """Dyadic points, a third of them exactly on the planes x, y, z in {0.25, 0.5, 0.75}."""
+    rng = np.random.default_rng(seed)
+    p = np.round(rng.random((2500, 3)) * 1024) / 1024
+    sel = rng.random((2500, 3)) < 0.12
+    p[sel] = rng.choice([0.25, 0.5, 0.75], size=int(sel.sum()))
+    p[0], p[1] = 0.0, 1.0  # bounding box [0, 1]: tiles (4, 4, 4) have planes at the quarters
+    return p
+
+
+def duplicates_cloud(seed=3):
+    """Copies of points near tile planes (halos hold them in several tiles), shuffled."""
+    rng = np.random.default_rng(seed)
+    p = np.round(rng.random((2000, 3)) * 512) / 512
+    p[0], p[1] = 0.0, 1.0
+    near = np.flatnonzero((np.abs(p - 0.5) < 0.05).any(axis=1))[:150]
+    p = np.concatenate([p, p[near], p[near[:40]]])
+    return p[rng.permutation(len(p))]
+
+
+# ---------------------------------------------------------------------------------- compare
+def _rot(f):
+    """Oriented face as a tuple starting at its smallest vertex (same cycle, same tuple)."""
+    f = list(f)
+    i = f.index(min(f))
+    return tuple(f[i:] + f[:i])
+
+
+def assert_same(tiled, mono, points, rng):
+    def simplex_set(vertices, state):
+        v = np.sort(np.asarray(vertices), axis=1)
+        return {(tuple(r), int(s)) for r, s in zip(v.tolist(), state.tolist()) if s != 0}
+
+    for name in ("tetrahedra", "triangles", "edges"):
+        a, b = getattr(tiled, name), getattr(mono, name)
+        assert simplex_set(a.vertices, a.state) == simplex_set(b.vertices, b.state), name
+    np.testing.assert_array_equal(tiled.vertices.state, mono.vertices.state)
+    assert tiled.volume == pytest.approx(mono.volume, rel=1e-12, abs=1e-300)
+    assert tiled.area == pytest.approx(mono.area, rel=1e-12, abs=1e-300)
+    np.testing.assert_array_equal(tiled.components, mono.components)
+    assert tiled.n_components == mono.n_components
+    np.testing.assert_allclose(tiled.volume_by_component(), mono.volume_by_component(),
+                               rtol=1e-12, atol=1e-300)
+    assert tiled.euler_characteristic == mono.euler_characteristic
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    q = np.concatenate([lo + (hi - lo) * rng.random((400, 3)) * 1.1 - 0.05 * (hi - lo),
+                        points[rng.choice(len(points), 100)]])
+    np.testing.assert_array_equal(tiled.contains(q), mono.contains(q))
+    mt = tiled.mesh(manifold=False)
+    mm = mono.mesh(manifold=False)
+    assert sorted(_rot(f) for f in mt.vertex_ids[mt.faces].tolist()) == \
+        sorted(_rot(f) for f in mm.vertex_ids[mm.faces].tolist())
+
+
+CLOUDS = {
+    "random": (random_cloud, 0.08, (0.03, 0.05, 0.08)),
+    "clustered": (clustered_cloud, 0.2, (0.05, 0.12, 0.2)),
+    "grid": (grid_cloud, 0.9, (0.5, 0.8, 0.87, 0.9)),
+    "on_planes": (on_planes_cloud, 0.07, (0.02, 0.045, 0.07)),
+    "duplicates": (duplicates_cloud, 0.08, (0.03, 0.08)),
+}
+
+
+@pytest.mark.parametrize("name, tiles", [
+    ("random", (1, 1, 1)), ("random", (2, 3, 1)), ("random", (4, 4, 4)),
+    ("clustered", (3, 3, 2)), ("grid", (7, 7, 7)), ("grid", (2, 2, 2)),
+    ("on_planes", (4, 4, 4)), ("duplicates", (2, 2, 2)),
+])
+def test_equals_monolithic(client, name, tiles):
+    make, alpha_max, alphas = CLOUDS[name]
+    pts = make()
+    rng = np.random.default_rng(7)
+    spec = AlphaSpectrum(pts, backend="cgal")
+    with TiledAlphaSpectrum(pts, alpha_max, tiles=tiles, client=client) as ts:
+        assert ts.grid.shape == tiles
+        for a in alphas:
+            assert_same(ts.at(a), spec.at(a), pts, rng)
+
+
+def test_grid_has_the_known_cells(client):
+    pts = grid_cloud(6)
+    with TiledAlphaSpectrum(pts, 0.9, tiles=(5, 5, 5), client=client) as ts:
+        s = ts.at(0.9)
+        assert len(s.tetrahedra) == 6 * 5**3
+        assert s.volume == 125.0
+        assert s.n_components == 1
+        assert s.euler_characteristic == 1
+
+
+_HYP_CLOUD = random_cloud(1500, seed=11)
+_HYP_SPEC = None
+
+
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(tiles=st.tuples(*[st.integers(1, 4)] * 3), frac=st.floats(0.2, 1.0))
+def test_random_tilings(client, tiles, frac):
+    global _HYP_SPEC
+    if _HYP_SPEC is None:
+        _HYP_SPEC = AlphaSpectrum(_HYP_CLOUD, backend="cgal")
+    alpha_max = 0.12
+    with TiledAlphaSpectrum(_HYP_CLOUD, alpha_max, tiles=tiles, client=client) as ts:
+        a = frac * alpha_max
+        assert_same(ts.at(a), _HYP_SPEC.at(a), _HYP_CLOUD, np.random.default_rng(0))
+
+
+@pytest.mark.xfail(strict=True, reason="the kernel computes a cell's circumradius from "
+                   "CGAL's vertex order, which differs between tiles by an ulp; helper "
+                   "`kernel` makes radii canonical (then remove this mark)")
+def test_intervals_bitwise(client):
+    """Every owned triangle's interval (ends above alpha_max as inf) equals the whole cloud's,
+    bit for bit."""
+    from alphashape3d_plugins import _kernel
+
+    pts = random_cloud(4000, seed=5)
+    am = 0.07
+    t = _kernel.spectrum(pts)
+    low = np.where(t["triangle_attached"], t["triangle_mu"], t["triangle_rho"])
+    top = np.where(t["triangle_on_hull"] | (t["triangle_Mu"] > am), np.inf, t["triangle_Mu"])
+    keep = low <= am
+    ref = {tuple(v): (r, m, x, bool(a)) for v, r, m, x, a in zip(
+        t["triangle_vertices"][keep].tolist(), t["triangle_rho"][keep].tolist(),
+        np.where(t["triangle_mu"] > am, np.inf, t["triangle_mu"])[keep].tolist(),
+        top[keep].tolist(), t["triangle_attached"][keep])}
+    got = {}
+    with TiledAlphaSpectrum(pts, am, tiles=(2, 2, 2), client=client) as ts:
+        for k in range(ts.n_tiles):
+            d = worker.tile_dir(ts.workdir, k)
+            arr = {n: np.load(d / f"{n}.npy") for n in
+                   ("ids", "core", "fv", "frho", "fmu", "fMu", "fatt")}
+            fv = arr["fv"].astype(np.int64)
+            own = arr["core"][fv[:, 0]]
+            for v, r, m, x, a in zip(arr["ids"][fv[own]].tolist(), arr["frho"][own].tolist(),
+                                     arr["fmu"][own].tolist(), arr["fMu"][own].tolist(),
+                                     arr["fatt"][own]):
+                got[tuple(v)] = (r, m, x, bool(a))
+    assert got.keys() == ref.keys()
+    assert got == ref
+
+
+# ---------------------------------------------------------------------------------- sources
+def test_las_and_laz(client, tmp_path):
+    laspy = pytest.importorskip("laspy")
+    pts = clustered_cloud(4)
+    paths = []
+    for i, part in enumerate(np.array_split(pts, 2)):
+        header = laspy.LasHeader(point_format=3, version="1.2")
+        header.scales = np.array([1e-4, 1e-4, 1e-4])
+        header.offsets = np.array([0.0, 0.0, 0.0])
+        las = laspy.LasData(header)
+        las.x, las.y, las.z = part[:, 0], part[:, 1], part[:, 2]
+        path = tmp_path / f"part{i}.{'laz' if i else 'las'}"
+        las.write(path)
+        paths.append(path)
+    decoded = np.concatenate([np.stack([np.asarray(f.x), np.asarray(f.y), np.asarray(f.z)], 1)
+                              for f in (laspy.read(p) for p in paths)])
+    spec = AlphaSpectrum(decoded, backend="cgal")
+    with TiledAlphaSpectrum(paths, 0.15, tiles=(2, 2, 1), client=client) as ts:
+        assert ts.n_points == len(decoded)
+        assert_same(ts.at(0.1), spec.at(0.1), decoded, np.random.default_rng(1))
+
+
+def test_memmap_and_dask_array(client, tmp_path):
+    import dask.array as da
+
+    pts = random_cloud(2500, seed=8)
+    path = tmp_path / "pts.npy"
+    np.save(path, pts)
+    mono = AlphaSpectrum(pts, backend="cgal").at(0.06)
+    for src in (str(path), np.load(path, mmap_mode="r"), da.from_array(pts, chunks=(700, 3))):
+        with TiledAlphaSpectrum(src, 0.06, tiles=(2, 1, 2), client=client) as ts:
+            s = ts.at(0.06)
+            assert s.volume == pytest.approx(mono.volume, rel=1e-12)
+            np.testing.assert_array_equal(s.components, mono.components)
+
+
+def test_empty_tile_and_tile_of_few_points(client):
+    """A dense blob in one corner, three points alone in another tile (with a singular edge
+    and an isolated point), tiles in between empty."""
+    rng = np.random.default_rng(9)
+    blob = rng.random((800, 3)) * 0.3
+    lonely = np.array([[2.9, 2.9, 2.9], [2.95, 2.9, 2.9], [2.9, 2.2, 2.95]])
+    pts = np.concatenate([blob, lonely, [[3.0, 0.0, 0.0]]])
+    spec = AlphaSpectrum(pts, backend="cgal")
+    with TiledAlphaSpectrum(pts, 0.1, tiles=(3, 3, 3), client=client) as ts:
+        counts = ts.tile_points
+        assert (counts == 0).any() and ((counts > 0) & (counts < 4)).any()
+        for a in (0.04, 0.1):
+            assert_same(ts.at(a), spec.at(a), pts, np.random.default_rng(2))
+
+
+# ---------------------------------------------------------------------------------- errors
+def test_refusals(client):
+    pts = random_cloud(500)
+    with pytest.raises(ValueError, match="scipy"):
+        TiledAlphaSpectrum(pts, 0.1, backend="scipy", client=client)
+    with TiledAlphaSpectrum(pts, 0.1, tiles=(2, 1, 1), client=client) as ts:
+        ts.at(0.1)
+        with pytest.raises(ValueError, match="alpha_max"):
+            ts.at(0.1000001)
+    with pytest.raises(ValueError, match="shape"):
+        TiledAlphaSpectrum(np.zeros((10, 2)), 0.1, client=client)
+    with pytest.raises(ValueError, match="finite"):
+        TiledAlphaSpectrum(np.full((10, 3), np.nan), 0.1, client=client)
+
+
+def test_warns_when_halos_hold_most_points(client):
+    with pytest.warns(RuntimeWarning, match="AlphaSpectrum"):
+        with TiledAlphaSpectrum(random_cloud(600), 0.4, tiles=(3, 3, 3), client=client):
+            pass
+
+
+def test_worker_killed_in_the_middle(client, tmp_path):
+    pts = random_cloud(3000, seed=12)
+    for k in (1, 5):
+        (tmp_path / f"kill-{k}").touch()
+    pids_before = set(client.run(os.getpid).values())
+    mono = AlphaSpectrum(pts, backend="cgal").at(0.06)
+    with TiledAlphaSpectrum(pts, 0.06, tiles=(2, 2, 2), client=client, workdir=tmp_path) as ts:
+        assert not (tmp_path / "kill-1").exists()
+        assert_same(ts.at(0.06), mono, pts, np.random.default_rng(3))
+    client.wait_for_workers(2)
+    assert set(client.run(os.getpid).values()) != pids_before  # workers did die
+
+
+def test_a_tile_that_fails_twice_is_named(client, tmp_path, monkeypatch):
+    pts = random_cloud(800, seed=13)
+    (tmp_path / "part").mkdir()
+    # A corrupt tile file: the build raises on every attempt.
+    with pytest.raises(TileError, match="tile 3"):
+        ts = TiledAlphaSpectrum.__new__(TiledAlphaSpectrum)
+        _corrupt_build(ts, pts, client, tmp_path)
+
+
+def _corrupt_build(ts, pts, client, workdir):
+    from alphashape3d_plugins.tiled import _Run, partition
+    from alphashape3d_plugins.tiled.partition import choose_grid, halo_width, open_source
+
+    src = open_source(pts)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    grid = choose_grid(lo, hi, len(pts), halo_width(0.05, lo, hi), tiles=(2, 2, 1),
+                       tile_points=None)
+    partition(src, grid, workdir)
+    xyz = workdir / "part" / "000003.xyz"
+    with open(xyz, "ab") as fh:
+        fh.write(b"\x00" * 8)  # no longer a whole number of points
+    _Run(client, None).map("build", worker.build_tile, list(range(4)), str(workdir),
+                           grid.to_dict(), 0.05)
+
+
+def test_write_ply_streamed(client, tmp_path):
+    from alphashape3d_plugins.io import read_mesh
+
+    pts = clustered_cloud(5)
+    with TiledAlphaSpectrum(pts, 0.15, tiles=(2, 2, 2), client=client) as ts:
+        s = ts.at(0.12)
+        path = s.write_ply(tmp_path / "shape.ply")
+        m = s.mesh(manifold=False)
+    back = read_mesh(path)
+    assert len(back.faces) == len(m.faces)
+    np.testing.assert_array_equal(np.sort(back.vertices, axis=0), np.sort(m.vertices, axis=0))
+    a = sorted(_rot(f) for f in np.asarray(back.vertices)[back.faces].round(12).tolist()
+               for f in [[tuple(x) for x in f]])
+    b = sorted(_rot(f) for f in m.vertices[m.faces].round(12).tolist()
+               for f in [[tuple(x) for x in f]])
+    assert a == b
+
+
+def test_manifold_mesh_matches(client):
+    pts = clustered_cloud(6)
+    mono = AlphaSpectrum(pts, backend="cgal").at(0.1)
+    with TiledAlphaSpectrum(pts, 0.1, tiles=(2, 2, 2), client=client) as ts:
+        mt = ts.at(0.1).mesh()
+    mm = mono.mesh()
+    assert mt.n_faces == mm.n_faces and mt.n_vertices == mm.n_vertices
+    assert mt.is_manifold == mm.is_manifold
+    assert sorted(_rot(f) for f in mt.vertex_ids[mt.faces].tolist()) == \
+        sorted(_rot(f) for f in mm.vertex_ids[mm.faces].tolist())
+    assert mt.volume == pytest.approx(mm.volume, rel=1e-9)
