@@ -134,6 +134,8 @@ def parse_alpha(text: str) -> AlphaRequest:
     expect = ("alpha must be a positive number (a radius), 'auto', a multiple of the point "
               f"spacing ('3x') or a percentage of the bounding-box diagonal ('1%'), got {text!r}")
     try:
+        if s[:-1] != s[:-1].rstrip():  # "3 x": a typo, not three spacings
+            raise ValueError(s)
         if s.lower().endswith("x"):
             return AlphaRequest("spacing", parse_number(s[:-1]), s)
         if s.endswith("%"):

@@ -351,3 +351,280 @@ def test_cli_without_optional_libraries(tmp_path: Path, cloud: np.ndarray) -> No
     assert res.stdout.splitlines()[-1].split() == ["0", str(cli.EXIT_MISSING)], res.stderr
     assert "alphashape3d-plugins[plot]" in res.stderr
     assert (tmp_path / "o.ply").exists() and not (tmp_path / "o.png").exists()
+
+
+# ============================================================================ issue 13 / 16
+def _report(path: Path) -> dict:
+    return json.loads(path.read_text())
+
+
+@pytest.mark.parametrize("alphas", [["0.3", "0.3000001"], ["1", "1.0000000001", "1.0000000002"],
+                                    ["0.5", "5e-1x"]])
+def test_alphas_that_print_alike_get_distinct_files(run: Run, tmp_path: Path,
+                                                    cloud: np.ndarray, alphas: list[str]) -> None:
+    f = _write_input(tmp_path, "c.npy", cloud)
+    code, out, err = run("compute", "-q", f, "-a", *alphas, "-o", tmp_path / "col.ply",
+                         "--report", tmp_path / "r.json")
+    assert code == 0, err
+    shapes = _report(tmp_path / "r.json")["shapes"]
+    outputs = [s["output"] for s in shapes]
+    assert len(set(outputs)) == len(outputs) == len({s["alpha"] for s in shapes})
+    from alphashape3d_plugins.io import read_mesh
+
+    for s in shapes:
+        assert read_mesh(s["output"]).n_faces == s["mesh"]["n_faces"]
+    assert sorted(p.name for p in tmp_path.glob("col*.ply")) == sorted(
+        Path(o).name for o in outputs)
+
+
+def test_repeated_alpha_is_computed_once(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
+    f = _write_input(tmp_path, "c.npy", cloud)
+    code, _, err = run("compute", f, "-a", 0.9, 0.9, "-o", tmp_path / "one.ply")
+    assert code == 0 and "already computed" in err
+    assert [p.name for p in tmp_path.glob("one*.ply")] == ["one.ply"]
+
+
+def test_output_equal_to_input_is_refused(run: Run, tmp_path: Path, cloud: np.ndarray,
+                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    f = _write_input(tmp_path, "c.ply", cloud)
+    before = f.read_bytes()
+    link = tmp_path / "link.ply"
+    link.symlink_to(f)
+    monkeypatch.chdir(tmp_path)
+    for target in (f, link, Path("c.ply"), Path("sub/../c.ply")):
+        (tmp_path / "sub").mkdir(exist_ok=True)
+        code, _, err = run("compute", "-q", f, "-a", 0.9, "-o", target)
+        assert code == cli.EXIT_USAGE and "is the input file" in err, (target, err)
+    # also per-alpha names and the other commands' outputs
+    g = _write_input(tmp_path, "m_alpha0.9.ply", cloud)
+    code, _, err = run("compute", "-q", g, "-a", 0.9, 1.2, "-o", tmp_path / "m.ply")
+    assert code == cli.EXIT_USAGE and "is the input file" in err
+    q = tmp_path / "q.csv"
+    write_points(q, cloud[:10])
+    code, _, err = run("contains", "-q", f, q, "-a", 0.9, "-o", q)
+    assert code == cli.EXIT_USAGE and "is the input file" in err
+    assert f.read_bytes() == before and read_points(q)[0].shape == (10, 3)
+
+
+@pytest.mark.parametrize("ext", [".ply", ".off", ".obj", ".stl"])
+def test_empty_result_warns_and_reads_back(run: Run, tmp_path: Path, cloud: np.ndarray,
+                                           ext: str) -> None:
+    from alphashape3d_plugins.io import read_mesh
+
+    f = _write_input(tmp_path, "c.npy", cloud)
+    code, out, err = run("compute", f, "-a", 1e-6, "-o", tmp_path / f"e{ext}", "--report",
+                         tmp_path / "r.json")
+    assert code == 0
+    assert "warning: alpha 1e-06: the shape is empty (0 faces" in err
+    assert "empty" in out and "watertight" not in out
+    rep = _report(tmp_path / "r.json")
+    assert rep["shapes"][0]["warnings"] and rep["warnings"]
+    assert read_mesh(tmp_path / f"e{ext}").n_faces == 0
+
+
+def test_stl_precision_loss_warns(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
+    top = cloud[np.argmax(cloud[:, 0])]  # both extreme in x: both hull vertices
+    pts = np.vstack([cloud, top + [0, 1e-12, 0]])  # two vertices closer than float32 resolution
+    f = tmp_path / "near.npy"
+    np.save(f, pts)
+    code, _, err = run("compute", f, "-a", 100, "-o", tmp_path / "o.stl", "--report",
+                       tmp_path / "r.json")
+    assert code == 0 and "float32" in err
+    assert any("float32" in w for w in _report(tmp_path / "r.json")["warnings"])
+
+
+@pytest.mark.parametrize("argv", [["demo", "--seed", "-5"], ["demo", "--seed", "1.5"],
+                                  ["demo", "--n", "0"], ["compute", "X", "-a", "1_0"],
+                                  ["compute", "X", "-a", "inf"], ["compute", "X", "-a", "nan"],
+                                  ["compute", "X", "-a", "0x"], ["compute", "X", "-a", "2",
+                                                                 "--voxel", "auto"],
+                                  ["compute", "X", "-a", "1", "--workers", "0"]])
+def test_bad_values_are_usage_errors(run: Run, argv: list[str]) -> None:
+    code, _, err = run(*argv)
+    assert code == cli.EXIT_USAGE, err
+
+
+def test_tiled_options_need_tiled(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
+    f = _write_input(tmp_path, "c.npy", cloud)
+    code, _, err = run("compute", "-q", f, "-a", 1, "--workers", 2)
+    assert code == cli.EXIT_USAGE and "--workers needs --tiled" in err
+
+
+def test_tiled_dispatch_and_missing_dask(run: Run, tmp_path: Path,
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    import types
+
+    seen = {}
+
+    def compute_tiled(args: object, ui: object) -> int:
+        seen["args"], seen["ui"] = args, ui
+        return 0
+
+    fake = types.ModuleType("alphashape3d_plugins.tiled.cli")
+    fake.compute_tiled = compute_tiled  # type: ignore[attr-defined]
+    real_import = cli.importlib.import_module
+    monkeypatch.setattr(cli.importlib, "import_module",
+                        lambda name: fake if name == "alphashape3d_plugins.tiled.cli"
+                        else real_import(name))
+    code, _, _ = run("compute", "-q", "big.laz", "-a", "1", "--tiled", "--workers", "3",
+                     "--scheduler", "tcp://h:8786", "--workdir", tmp_path)
+    assert code == 0
+    args = seen["args"]
+    assert args.workers == 3 and args.scheduler == "tcp://h:8786"  # type: ignore[attr-defined]
+    assert hasattr(seen["ui"], "stage") and hasattr(seen["ui"], "warn")
+
+    def no_dask(name: str) -> object:
+        raise ModuleNotFoundError("No module named 'dask'", name="dask")
+
+    monkeypatch.setattr(cli.importlib, "import_module", no_dask)
+    code, _, err = run("compute", "-q", "big.laz", "-a", "1", "--tiled")
+    assert code == cli.EXIT_MISSING and "dask is not installed" in err
+    assert 'alphashape3d-plugins[tiled]' in err
+
+
+def test_symlink_loop_and_broken_link_inputs(run: Run, tmp_path: Path) -> None:
+    a, b = tmp_path / "a.xyz", tmp_path / "b.xyz"
+    a.symlink_to(b)
+    b.symlink_to(a)
+    code, _, err = run("compute", a, "-a", 1)
+    assert code == cli.EXIT_NOT_FOUND and "symbolic link loop" in err and "no such" not in err
+    broken = tmp_path / "broken.xyz"
+    broken.symlink_to(tmp_path / "gone.xyz")
+    code, _, err = run("compute", broken, "-a", 1)
+    assert code == cli.EXIT_NOT_FOUND and "broken symbolic link" in err
+
+
+def test_infinity_row_is_refused_as_data(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
+    f = tmp_path / "inf.csv"
+    f.write_text("infinity,0,0\n" + "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in
+                                              cloud.tolist()))
+    code, _, err = run("compute", f, "-a", 1)
+    assert code == cli.EXIT_BAD_DATA and "infinite coordinates" in err and "row 0" in err
+
+
+# ----------------------------------------------------------------------------- relative alpha
+def test_relative_alpha_matches_the_absolute_one(run: Run, tmp_path: Path,
+                                                 cloud: np.ndarray) -> None:
+    from alphashape3d_plugins.choose import bbox_diagonal, median_spacing
+
+    f = _write_input(tmp_path, "c.npy", cloud)
+    code, out, err = run("compute", "-q", f, "-a", "3x", "10%", "--report", tmp_path / "r.json")
+    assert code == 0, err
+    s3x, s10 = _report(tmp_path / "r.json")["shapes"]
+    assert s3x["alpha"] == pytest.approx(3 * median_spacing(cloud), rel=1e-12)
+    assert s10["alpha"] == pytest.approx(0.1 * bbox_diagonal(cloud), rel=1e-12)
+    assert "spacing" in s3x["alpha_source"] and "diagonal" in s10["alpha_source"]
+    expected = AlphaSpectrum(cloud).at(s3x["alpha"]).volume
+    assert s3x["volume"] == pytest.approx(expected, rel=1e-12)
+
+
+def test_pts_input_and_voxel(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
+    from alphashape3d_plugins.choose import voxel_downsample
+
+    f = tmp_path / "scan.pts"
+    rows = np.c_[cloud, np.arange(len(cloud)) % 100, np.zeros((len(cloud), 3)) + 128]
+    f.write_text(f"{len(rows)}\n" + "".join(" ".join(f"{v!r}" for v in r) + "\n"
+                                            for r in rows.tolist()))
+    code, out, err = run("compute", "-q", f, "-a", "auto", "--report", tmp_path / "r.json")
+    assert code == 0, err
+    assert _report(tmp_path / "r.json")["n_points"] == len(cloud)
+    code, out, err = run("compute", f, "-a", "3x", "--voxel", 0.5, "--report",
+                         tmp_path / "v.json")
+    assert code == 0, err
+    n = len(voxel_downsample(cloud, 0.5))
+    assert _report(tmp_path / "v.json")["n_points"] == n < len(cloud)
+    assert f"{len(cloud)} -> {n} points" in err
+
+
+def test_no_summary_skips_the_measures(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
+    f = _write_input(tmp_path, "c.npy", cloud)
+    code, out, err = run("compute", "-q", f, "-a", 0.9, "--no-summary", "-o", tmp_path / "o.ply",
+                         "--report", tmp_path / "r.json")
+    assert code == 0, err
+    shape = _report(tmp_path / "r.json")["shapes"][0]
+    assert "volume" not in shape and "betti" not in shape and shape["mesh"]["n_faces"] > 0
+    assert "volume" not in out and "not checked" in out
+
+
+# ----------------------------------------------------------------------------- progress
+class _Tty:
+    def __init__(self, tty: bool) -> None:
+        self.parts: list[str] = []
+        self._tty = tty
+
+    def write(self, s: str) -> int:
+        self.parts.append(s)
+        return len(s)
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return self._tty
+
+    @property
+    def text(self) -> str:
+        return "".join(self.parts)
+
+
+@pytest.mark.parametrize("tty", [True, False])
+def test_long_steps_are_announced_with_their_time(tty: bool) -> None:
+    import io
+    import time
+
+    err = _Tty(tty)
+    ui = cli._UI(quiet=False, out=io.StringIO(), err=err, delay=0.05)  # type: ignore[arg-type]
+    with ui.stage("work", "long work"):
+        for i in range(5):
+            ui.progress("long work", i, 5)
+            time.sleep(0.12)
+    with ui.stage("quick", "quick step"):
+        pass
+    text = err.text
+    assert "long work: done in" in text and "quick" not in text
+    assert ui.timings["work"] >= 0.5
+    if tty:
+        assert "\r" in text and "[" in text and "%" in text  # a bar, redrawn in place
+    else:
+        assert "\r" not in text and text.count("\n") == 2  # "long work ..." and "done in"
+    quiet = _Tty(tty)
+    ui = cli._UI(quiet=True, out=io.StringIO(), err=quiet, delay=0.0)  # type: ignore[arg-type]
+    with ui.stage("work", "long work"):
+        time.sleep(0.1)
+    assert quiet.text == ""
+
+
+def test_progress_helper() -> None:
+    from alphashape3d_plugins.util.progress import default_progress, steps
+
+    calls: list[tuple[str, float, float | None]] = []
+    assert list(steps(iter("ab"), lambda *a: calls.append(a), "x", total=2)) == ["a", "b"]
+    assert calls == [("x", 0, 2), ("x", 1, 2), ("x", 2, 2)]
+    assert default_progress(stream=_Tty(False)) is None  # not a terminal: quiet
+
+
+# ----------------------------------------------------------------------------- README
+def _readme_cli_lines() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("### Command line", 1)[1]
+    block = section.split("```bash", 1)[1].split("```", 1)[0]
+    return [ln.split("#", 1)[0].strip() for ln in block.strip().splitlines()
+            if ln.strip() and not ln.strip().startswith("#")]
+
+
+def test_readme_cli_examples_run_as_written(run: Run, tmp_path: Path,
+                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    """`make demo` writes alphashape3d-demo/; the README's commands then run as written."""
+    import shlex
+
+    lines = _readme_cli_lines()
+    assert lines[0] == "alphashape3d demo --out alphashape3d-demo"  # what `make demo` runs
+    make = (ROOT / "Makefile").read_text()
+    assert "alphashape3d demo --out alphashape3d-demo" in make
+    monkeypatch.chdir(tmp_path)
+    for line in lines:
+        argv = shlex.split(line)
+        assert argv[0] == "alphashape3d"
+        code, out, err = run(*argv[1:])
+        assert code == 0, (line, err)
+        assert "warning" not in err, (line, err)
