@@ -748,3 +748,17 @@ def test_registry_dispatch_and_register(tmp_path: Path) -> None:
     finally:
         del FORMATS["fake"]
         del READ_FORMATS[".fake"]
+
+
+def test_many_writes_into_one_folder_scan_it_once(tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    from alphashape3d_plugins.util import files
+
+    scans: list[Path] = []
+    real = files.clean_stale_parts
+    monkeypatch.setattr(files, "clean_stale_parts",
+                        lambda folder, **kw: scans.append(Path(folder)) or real(folder, **kw))
+    for i in range(50):
+        with files.atomic_write(tmp_path / f"tile{i}.bin") as fh:
+            fh.write(b"x")
+    assert scans == [tmp_path]  # not once per file: n writes stay O(n)

@@ -22,7 +22,8 @@ reports and pictures, the tiled writer). Its guarantees, and what it does on the
   may stay behind. While a write runs its ``.part`` file holds an exclusive ``flock``; every
   :func:`atomic_write` removes, in the folder it writes to, the ``.part`` files of this
   pattern that are older than :data:`STALE_AFTER_S` (6 hours) and not locked
-  (:func:`clean_stale_parts`, also callable on its own).
+  (:func:`clean_stale_parts`, also callable on its own); one process scans one folder at most
+  every 10 minutes, so writing many files into one folder stays linear.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ import logging
 import os
 import secrets
 import stat
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -52,6 +54,11 @@ PART_GLOB = ".*.alphashape3d-*.part"
 #: A temporary file older than this (seconds) and not locked is a leftover of a killed write.
 STALE_AFTER_S = 6 * 3600.0
 _TAG = ".alphashape3d-"
+#: Seconds between two automatic clean-ups of one folder by one process (a folder of n files
+#: written one by one would otherwise cost n scans of n names).
+_RESCAN_S = 600.0
+_last_scan: dict[str, float] = {}
+_scan_lock = threading.Lock()
 
 
 def resolve_output(path: str | os.PathLike[str]) -> Path:
@@ -136,6 +143,17 @@ def clean_stale_parts(folder: str | os.PathLike[str], *,
     return removed
 
 
+def _clean_now_and_then(folder: Path) -> None:
+    key = os.path.abspath(folder)
+    now = time.monotonic()
+    with _scan_lock:
+        last = _last_scan.get(key)
+        if last is not None and now - last < _RESCAN_S:
+            return
+        _last_scan[key] = now
+    clean_stale_parts(folder)
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike[str], mode: str = "wb", *,
                  encoding: str | None = None) -> Iterator[IO[Any]]:
@@ -183,7 +201,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "wb", *,
     keep_mode: int | None = None
     with contextlib.suppress(FileNotFoundError):
         keep_mode = stat.S_IMODE(os.stat(target).st_mode)
-    clean_stale_parts(folder)
+    _clean_now_and_then(folder)
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
     for _ in range(100):
         tmp = _part_name(target)
