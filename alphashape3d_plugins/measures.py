@@ -148,15 +148,17 @@ def _connected(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer]
     return int(count), labels
 
 
-def _forest_weights(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
-                    w: NDArray[np.float64], *, descending: bool = False) -> NDArray[np.float64]:
-    """Weights of a minimum (or maximum) spanning forest, sorted ascending (Kruskal).
+def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
+                     w: NDArray[np.float64], *, descending: bool = False
+                     ) -> tuple[NDArray[np.float64], NDArray[np.integer], NDArray[np.integer]]:
+    """A minimum (or maximum) spanning forest (Kruskal): its links ``(w, a, b)`` sorted by
+    ascending weight.
 
     Every minimum spanning forest has the same sorted weights, so ties need no rule. The
     caller passes no repeated node pair (sparse matrices would add their weights).
     """
     if len(a) == 0:
-        return np.empty(0)
+        return np.empty(0), a[:0], b[:0]
     sparse, csgraph = _sparse()
     sign = -1.0 if descending else 1.0
     if np.isfinite(w).all() and (w > 0).all():
@@ -169,10 +171,16 @@ def _forest_weights(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer]
     idx = _index_dtype(n_nodes)
     g = sparse.csr_matrix((data, (a.astype(idx, copy=False), b.astype(idx, copy=False))),
                           shape=(n_nodes, n_nodes))
-    picked = csgraph.minimum_spanning_tree(g).data
-    if ranked is None:
-        return np.sort(sign * picked)
-    return np.sort(w[ranked[picked.astype(np.int64) - 1]])
+    tree = csgraph.minimum_spanning_tree(g).tocoo()
+    picked = sign * tree.data if ranked is None else w[ranked[tree.data.astype(np.int64) - 1]]
+    order = np.argsort(picked, kind="stable")
+    return picked[order], tree.row[order].astype(idx), tree.col[order].astype(idx)
+
+
+def _forest_weights(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
+                    w: NDArray[np.float64], *, descending: bool = False) -> NDArray[np.float64]:
+    """Weights of a minimum (or maximum) spanning forest, sorted ascending."""
+    return _spanning_forest(n_nodes, a, b, w, descending=descending)[0]
 
 
 def _best_per_node(nodes: NDArray[np.int64], w: NDArray[np.float64], *, largest: bool
@@ -191,8 +199,14 @@ def _vertex_labels(spec: AlphaSpectrum, alpha: float) -> tuple[int, NDArray[np.i
     merged points are components of their own. Cached for the last alphas."""
     at = _at_cache(spec, alpha)
     if "labels" not in at:
-        e = _unique_edges(spec)[_face_in_complex(spec.edges, alpha)]
-        at["labels"] = _connected(_n_unique(spec), e[:, 0], e[:, 1])
+        if "msf_vertex" in spec.__dict__.get("_measure_cache", {}):
+            # The forest built for the curves has the same components: n links at most.
+            w, a, b = _vertex_forest(spec)
+            k = int(np.searchsorted(w, alpha, side="left"))
+            at["labels"] = _connected(_n_unique(spec), a[:k], b[:k])
+        else:
+            e = _unique_edges(spec)[_face_in_complex(spec.edges, alpha)]
+            at["labels"] = _connected(_n_unique(spec), e[:, 0], e[:, 1])
     return at["labels"]  # type: ignore[no-any-return]
 
 
@@ -398,13 +412,18 @@ def volume_curve(spec: AlphaSpectrum, alphas: NDArray[np.float64]) -> NDArray[np
     return cum[_count_entered(rho, alphas)]  # type: ignore[no-any-return]
 
 
-def _msf_vertex(spec: AlphaSpectrum) -> NDArray[np.float64]:
-    """Entry alphas of the edges of a minimum spanning forest of the 1-skeleton: the
-    alphas at which two components of the complex merge."""
-    def make() -> NDArray[np.float64]:
+def _vertex_forest(spec: AlphaSpectrum
+                   ) -> tuple[NDArray[np.float64], NDArray[np.integer], NDArray[np.integer]]:
+    """A minimum spanning forest of the 1-skeleton by entry alpha, links sorted: the alphas at
+    which two components of the complex merge, and which unique points each link joins."""
+    def make() -> tuple[NDArray[np.float64], NDArray[np.integer], NDArray[np.integer]]:
         ue = _unique_edges(spec)
-        return _forest_weights(_n_unique(spec), ue[:, 0], ue[:, 1], spec.edges.low)
+        return _spanning_forest(_n_unique(spec), ue[:, 0], ue[:, 1], spec.edges.low)
     return _cache(spec, "msf_vertex", make)
+
+
+def _msf_vertex(spec: AlphaSpectrum) -> NDArray[np.float64]:
+    return _vertex_forest(spec)[0]
 
 
 def _b0(spec: AlphaSpectrum, alphas: NDArray[np.float64]) -> NDArray[np.int64]:

@@ -200,6 +200,9 @@ def test_direct_and_forest_paths_agree(seed, backend):  # type: ignore[no-untype
     assert (direct[:, 2] > 0).any()  # the case has cavities
     for a, b in zip(alphas, direct, strict=True):  # single alphas, forests built
         assert many.at(float(a)).betti == tuple(int(x) for x in b)
+        # components from the forest's prefix, not from every edge of the complex
+        np.testing.assert_array_equal(many.at(float(a)).components,
+                                      oracle_components(few.at(float(a))))
 
 
 def test_empty_and_full_shapes(backend):  # type: ignore[no-untyped-def]
