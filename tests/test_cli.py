@@ -14,7 +14,7 @@ import pytest
 from alphashape3d_plugins import AlphaSpectrum, TriangleMesh, cli
 from alphashape3d_plugins.io import read_points, write_mesh, write_points
 
-from .conftest import ROOT, TORI
+from .helpers import TORI, subprocess_env
 
 Run = Callable[..., tuple[int, str, str]]
 
@@ -290,7 +290,7 @@ def test_progress_on_stderr(run: Run, tmp_path: Path, cloud: np.ndarray,
 
 
 def test_python_dash_m(tmp_path: Path) -> None:
-    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    env = subprocess_env()
     res = subprocess.run([sys.executable, "-m", "alphashape3d_plugins", "--help"],
                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=60)
     assert res.returncode == 0 and "exit codes" in res.stdout and "demo" in res.stdout
@@ -344,7 +344,7 @@ def test_cli_without_optional_libraries(tmp_path: Path, cloud: np.ndarray) -> No
         f"a = main(['compute', '-q', {str(f)!r}, '-a', '0.9', '-o', 'o.ply'])\n"
         f"b = main(['compute', '-q', {str(f)!r}, '-a', '0.9', '--png', 'o.png'])\n"
         "print(a, b)\n")
-    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    env = subprocess_env()
     res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          env=env, cwd=tmp_path, timeout=120)
     assert res.stdout.splitlines()[-1].split() == ["0", str(cli.EXIT_MISSING)], res.stderr

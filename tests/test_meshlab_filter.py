@@ -25,7 +25,7 @@ from meshlab_filter import (  # noqa: E402
     get_alphashape3d_optimal_alpha,
 )
 
-from .conftest import ROOT, TORI, row_index  # noqa: E402
+from .helpers import ROOT, TORI, row_index, subprocess_env  # noqa: E402
 
 
 def meshset(points: np.ndarray, name: str = "cloud") -> pymeshlab.MeshSet:
@@ -463,7 +463,7 @@ def test_register_refuses_to_shadow():
 
 def _run(code: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=120, env=subprocess_env())
 
 
 def test_import_patches_nothing():

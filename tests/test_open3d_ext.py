@@ -20,6 +20,8 @@ from alphashape3d_plugins import INTERIOR, AlphaSpectrum  # noqa: E402
 from alphashape3d_plugins.convert import from_open3d  # noqa: E402
 from open3d_ext import AlphaShapes, create_from_point_cloud_alpha_shape  # noqa: E402
 
+from .helpers import fibonacci_sphere  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -46,13 +48,6 @@ def _pcd(points: np.ndarray, *, colors: bool = True) -> object:
         pcd.colors = o3d.utility.Vector3dVector(rng.random((len(points), 3)))
         pcd.normals = o3d.utility.Vector3dVector(rng.normal(size=(len(points), 3)))
     return pcd
-
-
-def _fibonacci_sphere(n: int) -> np.ndarray:
-    i = np.arange(n) + 0.5
-    phi = np.arccos(1 - 2 * i / n)
-    theta = np.pi * (1 + 5**0.5) * i
-    return np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
 
 
 def _safe_alphas(rho: np.ndarray, quantiles: list[float]) -> list[float]:
@@ -169,7 +164,7 @@ def test_tori_manifold_where_open3d_is_not(tori, alpha):  # type: ignore[no-unty
 
 # ----------------------------------------------------------------------------- general mode
 def test_general_mode_closes_an_exact_sphere_sample():  # type: ignore[no-untyped-def]
-    points = _fibonacci_sphere(2000)
+    points = fibonacci_sphere(2000)
     pcd = _pcd(points, colors=False)
     shapes = AlphaShapes(pcd, backend="scipy")
     for alpha in (0.3, 0.7):

@@ -35,7 +35,8 @@ from alphashape3d_plugins.memory import (
     measure_peak_memory,
 )
 
-from .conftest import BACKENDS, row_index
+from .conftest import BACKENDS
+from .helpers import fibonacci_sphere, row_index, states_by_vertices
 
 SLOW = bool(os.environ.get("ASH3D_SLOW"))
 ROOT = Path(__file__).resolve().parents[1]
@@ -50,14 +51,6 @@ def grid(k: int, spacing: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> np.nd
     """The k^3 integer grid, times ``spacing`` per axis."""
     g = np.stack(np.meshgrid(*[np.arange(float(k))] * 3, indexing="ij"), -1).reshape(-1, 3)
     return g * np.asarray(spacing)
-
-
-def fibonacci_sphere(n: int) -> np.ndarray:
-    """n points on the unit sphere, cospherical to rounding."""
-    i = np.arange(n) + 0.5
-    phi = np.arccos(1 - 2 * i / n)
-    theta = np.pi * (1 + 5**0.5) * i
-    return np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
 
 
 def dyadic(rng: np.random.Generator, n: int, bits: int = 20) -> np.ndarray:
@@ -432,20 +425,8 @@ def test_offset_cloud_inexact_coordinates(backend):  # type: ignore[no-untyped-d
     pts = rng.random((300, 3))
     a, b = AlphaSpectrum(pts, backend=backend), AlphaSpectrum(pts + 1e6, backend=backend)
     for alpha in safe_alphas(a):
-        assert _classes(a, alpha) == _classes(b, alpha)
+        assert states_by_vertices(a, alpha) == states_by_vertices(b, alpha)
     assert_invariants(b, mesh=False)
-
-
-def _classes(spec: AlphaSpectrum, alpha: float) -> dict[str, dict]:
-    """States keyed by sorted vertex tuples (independent of row order)."""
-    s = spec.at(alpha)
-    out = {}
-    for name in ("tetrahedra", "triangles", "edges"):
-        t = getattr(s, name)
-        keys = map(tuple, np.sort(t.vertices, axis=1).tolist())
-        out[name] = dict(zip(keys, t.state.tolist(), strict=True))
-    out["vertices"] = dict(enumerate(s.vertices.state.tolist()))
-    return out
 
 
 @pytest.mark.parametrize("scale", [2.0**-27, 2.0**27, 1e-8, 1e8])
@@ -464,7 +445,7 @@ def test_tiny_and_huge_scales(scale, cloud, backend):  # type: ignore[no-untyped
     for alpha in alphas:
         sa, sb = a.at(alpha), b.at(alpha * scale)
         if exact or cloud == "uniform":
-            assert _classes(a, alpha) == _classes(b, alpha * scale), alpha
+            assert states_by_vertices(a, alpha) == states_by_vertices(b, alpha * scale), alpha
         else:  # rounding decides the grid's ties anew: the same shape, maybe other cells
             assert sa.betti == sb.betti and sa.n_components == sb.n_components
         assert sb.volume == pytest.approx(sa.volume * scale**3, rel=1e-9)

@@ -11,7 +11,7 @@ from scipy.spatial import ConvexHull
 from alphashape3d_plugins import EXTERIOR, INTERIOR, AlphaSpectrum, State, alpha_shape
 from alphashape3d_plugins.rcompat import ashape3d
 
-from .helpers import row_index
+from .helpers import row_index, states_by_vertices
 
 RHO_RTOL = 1e-7  # R's determinant formulas lose digits (README of the reference)
 
@@ -165,17 +165,6 @@ def test_convex_hull_at_large_alpha(pts):  # type: ignore[no-untyped-def]
     assert (shape.triangles.state[~hull] == INTERIOR).all()
 
 
-def _classification(spec: AlphaSpectrum, alpha: float) -> dict[str, dict]:
-    s = spec.at(alpha)
-    out = {}
-    for name in ("tetrahedra", "triangles", "edges"):
-        t = getattr(s, name)
-        out[name] = dict(zip(map(tuple, np.sort(t.vertices, axis=1).tolist()),
-                             t.state.tolist(), strict=False))
-    out["vertices"] = dict(enumerate(s.vertices.state.tolist()))
-    return out
-
-
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pts=clouds, seed=st.integers(0, 1000), scale=st.sampled_from([1e-3, 1.0, 7.5, 1e4]))
 def test_rigid_motion_and_scaling_invariance(pts, seed, scale):  # type: ignore[no-untyped-def]
@@ -185,7 +174,7 @@ def test_rigid_motion_and_scaling_invariance(pts, seed, scale):  # type: ignore[
     a = AlphaSpectrum(pts, backend="scipy")
     b = AlphaSpectrum(moved, backend="scipy")
     for alpha in _safe_alphas(a, 4, rng):
-        assert _classification(a, alpha) == _classification(b, alpha * scale)
+        assert states_by_vertices(a, alpha) == states_by_vertices(b, alpha * scale)
 
 
 def test_backends_identical_on_general_position():  # type: ignore[no-untyped-def]
