@@ -196,7 +196,7 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(normals, centers) of the regular triangles, in table order; |normal| = area."""
+    """(normals, centers) of the regular triangles, in table order; normal length = area."""
     spec = shape.spectrum
     rows = np.flatnonzero(shape.triangles.state == State.REGULAR)
     nrm = 0.5 * _triangle_normals(spec)[rows]
