@@ -22,13 +22,20 @@ sysdeps:
 	  fi; \
 	fi
 
-KERNEL_SRC := $(wildcard alphashape3d_plugins/_kernel/*.cpp alphashape3d_plugins/_kernel/*.hpp)
+KERNEL_SRC := $(wildcard alphashape3d_plugins/_kernel/*.cpp alphashape3d_plugins/_kernel/*.hpp \
+                         src/kernel/*.cpp src/kernel/*.hpp src/kernel/CMakeLists.txt)
+CGAL_HEADER := /usr/include/CGAL/Delaunay_triangulation_3.h
 
 $(STAMP): pyproject.toml CMakeLists.txt $(KERNEL_SRC) | sysdeps
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
 	$(PIP) install -q scikit-build-core nanobind
-	$(PIP) install -q --no-build-isolation -e ".[all,dev]"
+	@# Without CGAL the build stops (CMakeLists.txt); here we opt out loudly instead, so that
+	@# `make test` still runs (scipy backend only). `make clean` after installing CGAL.
+	@if [ -e $(CGAL_HEADER) ]; then flag=""; else flag="-Ccmake.define.ASH3D_KERNEL=OFF"; \
+	  echo "*** CGAL not found ($(CGAL_HEADER)): installing WITHOUT the compiled kernel"; \
+	  echo "*** (scipy backend only). For it: sudo apt-get install libcgal-dev libgmp-dev libmpfr-dev libboost-dev, then make clean && make"; fi; \
+	$(PIP) install -q --no-build-isolation $$flag -e ".[all,dev]"
 	@touch $(STAMP)
 
 venv: sysdeps $(STAMP)
@@ -42,8 +49,16 @@ test: venv
 test-slow: venv
 	ASH3D_SLOW=1 $(PY) -m pytest -q
 
+# Every benchmarks/bench_*.py at small sizes (results in benchmarks/results/);
+# `make bench BENCH=--full` for the scripts' own sizes, `BENCH="core --n 2e4"` for one.
 bench: venv
-	$(PY) benchmarks/run.py
+	$(PY) benchmarks/run.py $(BENCH)
+
+# The Sphinx site (API reference from the packages' __all__, the docs pages, the gallery),
+# warnings as errors: build/docs/index.html.
+docs: venv
+	$(PY) -m sphinx -W --keep-going -q -b html docs build/docs
+	@echo "docs: build/docs/contents.html"
 
 lint: venv
 	$(VENV)/bin/ruff check alphashape3d_plugins open3d_ext meshlab_filter tests benchmarks
