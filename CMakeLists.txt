@@ -1,17 +1,34 @@
 cmake_minimum_required(VERSION 3.18...3.31)
 project(alphashape3d_plugins_kernel LANGUAGES CXX)
 
-# The compiled kernel is optional: without CGAL (Debian: libcgal-dev libgmp-dev libmpfr-dev
-# libboost-dev) the package installs pure Python and uses the scipy backend.
+# The compiled kernel needs CGAL, GMP, MPFR and Boost (Debian: libcgal-dev libgmp-dev
+# libmpfr-dev libboost-dev). Without them the build STOPS with a message saying how to get
+# them, because pip hides CMake warnings and a user would not learn that the exact, faster
+# backend is missing. A pure-Python install (scipy backend only) is an explicit choice:
+#   pip install . -Ccmake.define.ASH3D_KERNEL=OFF
+option(ASH3D_KERNEL "Build the compiled CGAL kernel (OFF: pure Python, scipy backend only)" ON)
+if(NOT ASH3D_KERNEL)
+  message(STATUS "ASH3D_KERNEL=OFF: building without the compiled kernel (scipy backend only)")
+  return()
+endif()
+
 find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
 find_path(CGAL_INCLUDE_DIR CGAL/Delaunay_triangulation_3.h)
 find_library(GMP_LIBRARY gmp)
 find_library(MPFR_LIBRARY mpfr)
 
-if(NOT CGAL_INCLUDE_DIR OR NOT GMP_LIBRARY OR NOT MPFR_LIBRARY)
-  message(WARNING "CGAL/GMP/MPFR not found: building without the compiled kernel "
-                  "(install libcgal-dev libgmp-dev libmpfr-dev libboost-dev for it)")
-  return()
+if(NOT EXISTS "${CGAL_INCLUDE_DIR}/CGAL/Delaunay_triangulation_3.h" OR NOT GMP_LIBRARY
+   OR NOT MPFR_LIBRARY)
+  message(FATAL_ERROR
+    "alphashape3d-plugins: CGAL, GMP or MPFR not found, so the compiled kernel (exact "
+    "predicates, the fast backend) cannot be built.\n"
+    "  Install them, then build again:\n"
+    "    Debian/Ubuntu: sudo apt-get install libcgal-dev libgmp-dev libmpfr-dev libboost-dev\n"
+    "    conda:         conda install -c conda-forge cgal-cpp\n"
+    "    macOS:         brew install cgal\n"
+    "  Or install without the kernel (pure Python, scipy backend only):\n"
+    "    pip install alphashape3d-plugins -Ccmake.define.ASH3D_KERNEL=OFF\n"
+    "  (found: CGAL headers '${CGAL_INCLUDE_DIR}', GMP '${GMP_LIBRARY}', MPFR '${MPFR_LIBRARY}')")
 endif()
 
 execute_process(
