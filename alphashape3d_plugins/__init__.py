@@ -16,7 +16,8 @@ from ._validate import check_alpha, check_alphas
 from ._version import __version__
 from .backends import kernel_available
 from .mesh import TriangleMesh
-from .shape import AlphaShape, AlphaSpectrum, alpha_shape
+from .shape import AlphaShape, alpha_shape
+from .spectrum import AlphaSpectrum
 from .tables import (
     EXTERIOR,
     INTERIOR,
@@ -29,7 +30,6 @@ from .tables import (
     TriangleTable,
     VertexTable,
 )
-
 
 __all__ = [
     "AlphaSpectrum", "AlphaShape", "alpha_shape", "TriangleMesh", "State",

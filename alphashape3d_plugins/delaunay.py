@@ -1,4 +1,10 @@
-"""Delaunay tetrahedralization on scipy/qhull with a deterministic tie-break for degenerate input.
+"""Shared triangulation geometry: the :class:`Triangulation` record and exact-index helpers.
+
+The qhull triangulation and its tie-break live in :mod:`alphashape3d_plugins.backends.scipy`;
+this module keeps what several layers use (the scipy backend, ``AlphaSpectrum.from_tetrahedra``,
+``measures``, ``open3d_ext``): signed volumes, flat cells, cell adjacency. It imports no scipy.
+
+The tie-break, for the record (``backends/scipy.py``):
 
 qhull's triangulated output (option ``Qt``, scipy's default) contains *flat* tetrahedra when
 five or more points are cospherical and four of them coplanar (integer grids, voxel data, CAD
@@ -16,26 +22,18 @@ are left to the spectrum, which gives them a radius that cannot create a surface
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import Delaunay, QhullError
 
 from ._geometry import cross, dot
+from .tolerances import TOL
 
-__all__ = ["Triangulation", "delaunay_scipy", "signed_volumes6", "flat_cells", "cell_neighbors"]
+__all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE"]
 
-log = logging.getLogger(__name__)
-
-#: Strength of the metric tie-break, relative to the squared extent of the (scaled) cloud.
-TIE_BREAK_EPS = (1e-9, 1e-7)
-_A = np.array([1.0, 1.0, 1.0]) / np.sqrt(3.0)
-_B = np.array([0.31, -0.74, 0.597]) / np.linalg.norm([0.31, -0.74, 0.597])
-_M = np.outer(_A, _A) + 0.13 * np.outer(_B, _B)
 #: |det| below this times the product of the three edge lengths at vertex 0 means "flat".
-FLAT_TOL = 1e-13
+FLAT_TOL = TOL.flat
 
 
 @dataclass(frozen=True)
@@ -80,7 +78,8 @@ def flat_cells(points: NDArray[np.float64], tets: NDArray[np.int64],
     return np.abs(det6) <= FLAT_TOL * np.sqrt(scale2)
 
 
-_FACE = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
+#: Face i of a cell is opposite vertex i; its vertices in increasing local order.
+FACE = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])
 
 
 def cell_neighbors(tets: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -92,7 +91,7 @@ def cell_neighbors(tets: NDArray[np.int64]) -> NDArray[np.int64]:
         A face shared by more than two cells (not a tetrahedral complex).
     """
     n_tet = len(tets)
-    faces = np.sort(tets[:, _FACE].reshape(-1, 3), axis=1)  # row 4 t + i
+    faces = np.sort(tets[:, FACE].reshape(-1, 3), axis=1)  # row 4 t + i
     order = np.lexsort((faces[:, 2], faces[:, 1], faces[:, 0]))
     srt = faces[order]
     same = (srt[1:] == srt[:-1]).all(axis=1)
@@ -104,60 +103,3 @@ def cell_neighbors(tets: NDArray[np.int64]) -> NDArray[np.int64]:
     out[a] = b // 4
     out[b] = a // 4
     return out.reshape(n_tet, 4)
-
-
-def _qhull(points: NDArray[np.float64]) -> Delaunay:
-    try:
-        return Delaunay(points)
-    except QhullError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "qhull failed"
-        raise ValueError(
-            "the points cannot be tetrahedralized (qhull: " + first + "); "
-            "they are probably (nearly) coplanar or collinear"
-        ) from None
-
-
-def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
-    """Tetrahedralize unique, centred points with qhull and the metric tie-break.
-
-    Parameters
-    ----------
-    points : ndarray of float64, shape (n, 3)
-        Unique points (no exact duplicates), centred near the origin, not all coplanar.
-
-    Raises
-    ------
-    ValueError
-        When qhull cannot triangulate the points (coplanar or collinear input).
-    """
-    # qhull sees the points divided by a power of two (exact): its output, including the order
-    # of cells, is then the same for a cloud and any power-of-two scaling of it.
-    scale = 2.0 ** np.ceil(np.log2(float(np.abs(points).max()) or 1.0))
-    tri = _qhull(points / scale)
-    tets = tri.simplices.astype(np.int64)
-    det6 = signed_volumes6(points, tets)
-    flat = flat_cells(points, tets, det6)
-    used_eps = 0.0
-    if flat.any():
-        for eps in TIE_BREAK_EPS:
-            log.info("%d flat cells from qhull: re-triangulating with metric tie-break %g",
-                     int(flat.sum()), eps)
-            lin = np.eye(3) - 0.5 * eps * _M
-            cand = _qhull((points / scale) @ lin.T)
-            ctets = cand.simplices.astype(np.int64)
-            cdet6 = signed_volumes6(points, ctets)
-            cflat = flat_cells(points, ctets, cdet6)
-            if cflat.sum() < flat.sum():
-                tri, tets, det6, flat, used_eps = cand, ctets, cdet6, cflat, eps
-            if not flat.any():
-                break
-        if flat.any():
-            log.warning("%d flat cells remain after the tie-break; they get safe radii",
-                        int(flat.sum()))
-    neighbors = tri.neighbors.astype(np.int64)
-    # Orient every cell positively (swap vertices 0 and 1, and their opposite neighbours).
-    neg = det6 < 0
-    tets[neg] = tets[neg][:, [1, 0, 2, 3]]
-    neighbors[neg] = neighbors[neg][:, [1, 0, 2, 3]]
-    cop = np.asarray(tri.coplanar, dtype=np.int64).reshape(-1, 3)[:, [0, 2]]
-    return Triangulation(tets, neighbors, used_eps, cop)

@@ -147,7 +147,7 @@ def _fmt(nbytes: float) -> str:
 
 
 def check_memory(n: int, backend: MemoryBackend = "scipy", *, available: int | None = None,
-                 fraction: float = SAFETY_FRACTION) -> int:
+                 fraction: float = SAFETY_FRACTION, model: MemoryModel | None = None) -> int:
     """Raise before building a spectrum of ``n`` points that cannot fit in memory.
 
     Parameters
@@ -160,6 +160,8 @@ def check_memory(n: int, backend: MemoryBackend = "scipy", *, available: int | N
         Bytes available; default :func:`available_memory`. When unknown, nothing is checked.
     fraction : float
         The estimate must stay below ``fraction * available``.
+    model : MemoryModel, optional
+        The backend's model (the registry passes it); default ``MODELS[backend]``.
 
     Returns
     -------
@@ -172,7 +174,7 @@ def check_memory(n: int, backend: MemoryBackend = "scipy", *, available: int | N
         (a ``ValueError`` and a ``MemoryError``) when the estimate exceeds
         ``fraction * available``; the message gives both numbers.
     """
-    need = estimate_peak_memory(n, backend=backend)
+    need = model(int(n)) if model is not None else estimate_peak_memory(n, backend=backend)
     avail = available_memory() if available is None else int(available)
     if avail is None:
         log.debug("available memory unknown: not checking the %s estimate", _fmt(need))

@@ -8,6 +8,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from .util.arrays import readonly
+
 __all__ = [
     "State", "EXTERIOR", "SINGULAR", "REGULAR", "INTERIOR", "R_CODES",
     "TetrahedronTable", "TriangleTable", "EdgeTable", "VertexTable",
@@ -34,16 +36,10 @@ EXTERIOR, SINGULAR, REGULAR, INTERIOR = State
 R_CODES = np.array([0, 3, 2, 1], dtype=np.int8)
 
 
-def _readonly(arr: NDArray) -> NDArray:
-    arr = np.asarray(arr)
-    arr.setflags(write=False)
-    return arr
-
-
 class _Table:
     def __post_init__(self) -> None:
         for f in fields(self):  # type: ignore[arg-type]
-            object.__setattr__(self, f.name, _readonly(getattr(self, f.name)))
+            object.__setattr__(self, f.name, readonly(getattr(self, f.name)))
 
     def __len__(self) -> int:
         return len(getattr(self, fields(self)[0].name))  # type: ignore[arg-type]

@@ -317,8 +317,35 @@ def _rotation(seed: int) -> np.ndarray:
     (grid(4)[grid(4)[:, 2] == 0] @ _rotation(2) + 10.0, "coplanar"),
 ])
 def test_flat_input_raises_a_clear_value_error(points, kind, backend):  # type: ignore[no-untyped-def]
+    # Exactly flat clouds are refused on every backend (an exact rank test); clouds flat only
+    # to within rounding (rotated, offset, a 1e-13 slab) span three dimensions exactly: the
+    # scipy backend refuses them (qhull cannot triangulate them), the exact one takes them.
+    if backend == "cgal" and not _exactly_flat(points):
+        spec = AlphaSpectrum(points, backend=backend)
+        assert len(spec.tetrahedra) > 0 and np.isfinite(spec.tetrahedra.rho).all()
+        return
     with pytest.raises(ValueError, match=f"all points are {kind}.*span three dimensions"):
         AlphaSpectrum(points, backend=backend)
+
+
+def _exactly_flat(points: np.ndarray) -> bool:
+    """Every 4 points exactly coplanar (rational arithmetic on the float64 values)."""
+    from fractions import Fraction
+
+    p = [[Fraction(float(x)) for x in row] for row in np.unique(points, axis=0)]
+    a = p[0]
+    vecs = [[x - y for x, y in zip(q, a, strict=True)] for q in p[1:]]
+    rows: list[list[Fraction]] = []  # exact row echelon form of the difference vectors
+    for v in vecs:
+        v = list(v)
+        for r in rows:
+            piv = next(i for i, x in enumerate(r) if x != 0)
+            if v[piv] != 0:
+                f = v[piv] / r[piv]
+                v = [x - f * y for x, y in zip(v, r, strict=True)]
+        if any(x != 0 for x in v):
+            rows.append(v)
+    return len(rows) < 3
 
 
 def test_thin_but_solid_slab_is_accepted(backend):  # type: ignore[no-untyped-def]
@@ -365,6 +392,12 @@ def test_near_duplicates(eps, copies, backend):  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(7)
     base = rng.random((100, 3))
     pts = np.r_[base, base[:1] + rng.normal(scale=eps, size=(copies - 1, 3))]
+    if backend == "scipy" and copies == 1000:
+        # Most points in one cluster eps wide: the bulk of the cloud is at a scale float64 qhull
+        # cannot resolve against its extent (its Betti numbers were wrong: issue 13, item 3).
+        with pytest.raises(ValueError, match="mix scales.*backend='cgal'"):
+            AlphaSpectrum(pts, backend=backend)
+        return
     spec = AlphaSpectrum(pts, backend=backend)
     assert len(spec.vertices) == len(pts)
     twin = spec.vertices.twin
@@ -507,7 +540,11 @@ def test_alpha_exactly_at_critical_values(cloud, backend):  # type: ignore[no-un
     for c in picks:
         at, below, above = states_at(spec, c), states_at(spec, np.nextafter(c, 0)), \
             states_at(spec, np.nextafter(c, np.inf))
-        np.testing.assert_array_equal(at, below)  # every interval is open on the left
+        # Every interval is open on the left: the state at c is the state on (previous
+        # critical value, c). When the previous critical value is the float just below c
+        # (cospherical points: radii one ulp apart) that open interval holds no float.
+        if not np.isin(np.nextafter(c, 0), crit):
+            np.testing.assert_array_equal(at, below)
         assert (above >= at).all()
         s = spec.at(c)
         assert spec.volume([c])[0] == pytest.approx(s.volume, rel=1e-12)

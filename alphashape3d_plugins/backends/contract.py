@@ -1,0 +1,161 @@
+"""The backend contract: the one typed container of tables every backend returns.
+
+A backend gets unique points ``(u, 3)`` and returns a :class:`SpectrumTables`; the facade
+(:class:`~alphashape3d_plugins.spectrum.AlphaSpectrum`) calls :meth:`SpectrumTables.validate`
+once where the backend hands the tables over, and from then on trusts them. Indices are rows of
+the unique points the backend was given (``0 .. u-1``; ``-1`` means "none"). Interval names:
+``rho`` is the radius of the simplex's smallest circumsphere, ``mu`` / ``Mu`` the ends of the
+interval where it is on the boundary (Edelsbrunner & Mücke 1994, Table I; R's ``rhoT``, ``muT``,
+``MuT``); see docs/concepts.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["SpectrumTables", "ContractError", "FIELDS"]
+
+
+class ContractError(RuntimeError):
+    """A backend returned tables that break the contract (a bug in the backend, not in the
+    user's input)."""
+
+
+#: field name -> (dtype kind, shape as a tuple of symbols: T cells, F triangles, E edges,
+#: u unique points, or a fixed width).
+FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
+    "tetra_vertices": ("i", ("T", 4)),
+    "tetra_neighbors": ("i", ("T", 4)),
+    "tetra_rho": ("f", ("T",)),
+    "triangle_vertices": ("i", ("F", 3)),
+    "triangle_tetra": ("i", ("F", 2)),
+    "triangle_opposite": ("i", ("F", 2)),
+    "triangle_on_hull": ("b", ("F",)),
+    "triangle_attached": ("b", ("F",)),
+    "triangle_rho": ("f", ("F",)),
+    "triangle_mu": ("f", ("F",)),
+    "triangle_Mu": ("f", ("F",)),
+    "edge_vertices": ("i", ("E", 2)),
+    "edge_on_hull": ("b", ("E",)),
+    "edge_attached": ("b", ("E",)),
+    "edge_rho": ("f", ("E",)),
+    "edge_mu": ("f", ("E",)),
+    "edge_Mu": ("f", ("E",)),
+    "vertex_on_hull": ("b", ("u",)),
+    "vertex_mu": ("f", ("u",)),
+    "vertex_Mu": ("f", ("u",)),
+}
+_DTYPES = {"i": np.int64, "f": np.float64, "b": np.bool_}
+
+
+@dataclass(frozen=True, eq=False)
+class SpectrumTables:
+    """Every simplex of the Delaunay complex of ``u`` unique points and its alpha interval.
+
+    Attributes
+    ----------
+    tetra_vertices : ndarray of int64, shape (T, 4)
+        Unique-point rows of every cell, positively oriented (``det(p1-p0, p2-p0, p3-p0) > 0``).
+    tetra_neighbors : ndarray of int64, shape (T, 4)
+        Cell across the face opposite each vertex, -1 on the hull.
+    tetra_rho : ndarray of float64, shape (T,)
+        Circumradius (flat cells: a stand-in radius that cannot create a surface).
+    triangle_vertices : ndarray of int64, shape (F, 3)
+        Unique-point rows, ascending in each row.
+    triangle_tetra, triangle_opposite : ndarray of int64, shape (F, 2)
+        The one or two incident cells and the vertex of each opposite the triangle; column 1
+        is -1 on the hull.
+    triangle_on_hull, triangle_attached : ndarray of bool, shape (F,)
+    triangle_rho, triangle_mu, triangle_Mu : ndarray of float64, shape (F,)
+        ``rho <= mu <= Mu``.
+    edge_vertices : ndarray of int64, shape (E, 2)
+        Unique-point rows, ascending in each row.
+    edge_on_hull, edge_attached : ndarray of bool, shape (E,)
+    edge_rho, edge_mu, edge_Mu : ndarray of float64, shape (E,)
+        ``rho <= mu <= Mu``.
+    vertex_on_hull : ndarray of bool, shape (u,)
+    vertex_mu, vertex_Mu : ndarray of float64, shape (u,)
+        ``mu <= Mu`` for every vertex of an edge; a point in no edge (merged by qhull, or
+        unused by given cells) has ``mu = inf``, ``Mu = 0``.
+    """
+
+    tetra_vertices: NDArray[np.int64]
+    tetra_neighbors: NDArray[np.int64]
+    tetra_rho: NDArray[np.float64]
+    triangle_vertices: NDArray[np.int64]
+    triangle_tetra: NDArray[np.int64]
+    triangle_opposite: NDArray[np.int64]
+    triangle_on_hull: NDArray[np.bool_]
+    triangle_attached: NDArray[np.bool_]
+    triangle_rho: NDArray[np.float64]
+    triangle_mu: NDArray[np.float64]
+    triangle_Mu: NDArray[np.float64]
+    edge_vertices: NDArray[np.int64]
+    edge_on_hull: NDArray[np.bool_]
+    edge_attached: NDArray[np.bool_]
+    edge_rho: NDArray[np.float64]
+    edge_mu: NDArray[np.float64]
+    edge_Mu: NDArray[np.float64]
+    vertex_on_hull: NDArray[np.bool_]
+    vertex_mu: NDArray[np.float64]
+    vertex_Mu: NDArray[np.float64]
+
+    @classmethod
+    def from_mapping(cls, tables: Any) -> SpectrumTables:
+        """From a mapping of arrays (the compiled kernel returns a dict); missing or extra
+        keys raise :class:`ContractError`."""
+        got = set(dict(tables))
+        want = set(FIELDS)
+        if got != want:
+            raise ContractError(f"backend tables: missing {sorted(want - got)}, "
+                                f"unexpected {sorted(got - want)}")
+        return cls(**{k: tables[k] for k in FIELDS})
+
+    def as_dict(self) -> dict[str, NDArray]:
+        """The fields as a plain dict."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def validate(self, n_points: int) -> SpectrumTables:
+        """Check dtypes, shapes, index ranges and ``rho <= mu <= Mu``; return ``self``.
+
+        Linear in the size of the tables, a few percent of building them. Raises
+        :class:`ContractError` naming the first field that breaks the contract.
+        """
+        sizes = {"T": len(self.tetra_vertices), "F": len(self.triangle_vertices),
+                 "E": len(self.edge_vertices), "u": int(n_points)}
+        for name, (kind, shape) in FIELDS.items():
+            arr = getattr(self, name)
+            if not isinstance(arr, np.ndarray) or arr.dtype != _DTYPES[kind]:
+                raise ContractError(f"{name}: expected {np.dtype(_DTYPES[kind])}, got "
+                                    f"{getattr(arr, 'dtype', type(arr).__name__)}")
+            want = tuple(sizes.get(s, s) for s in shape)
+            if arr.shape != want:
+                raise ContractError(f"{name}: expected shape {want}, got {arr.shape}")
+        n, n_tet = sizes["u"], sizes["T"]
+        _in_range("tetra_vertices", self.tetra_vertices, 0, n)
+        _in_range("triangle_vertices", self.triangle_vertices, 0, n)
+        _in_range("edge_vertices", self.edge_vertices, 0, n)
+        _in_range("triangle_opposite", self.triangle_opposite, -1, n)
+        _in_range("tetra_neighbors", self.tetra_neighbors, -1, n_tet)
+        _in_range("triangle_tetra", self.triangle_tetra, -1, n_tet)
+        if n_tet and self.triangle_tetra[:, 0].min() < 0:
+            raise ContractError("triangle_tetra: column 0 must name a cell")
+        for simplex in ("triangle", "edge"):
+            rho, mu, Mu = (getattr(self, f"{simplex}_{k}") for k in ("rho", "mu", "Mu"))
+            if np.isnan(rho).any() or (rho > mu).any() or (mu > Mu).any():
+                raise ContractError(f"{simplex}: rho <= mu <= Mu is broken (or NaN)")
+        if np.isnan(self.tetra_rho).any():
+            raise ContractError("tetra_rho: NaN")
+        used = np.isfinite(self.vertex_mu)
+        if (self.vertex_mu[used] > self.vertex_Mu[used]).any():
+            raise ContractError("vertex: mu <= Mu is broken")
+        return self
+
+
+def _in_range(name: str, arr: NDArray[np.int64], lo: int, hi: int) -> None:
+    if arr.size and (int(arr.min()) < lo or int(arr.max()) >= hi):
+        raise ContractError(f"{name}: indices outside {lo} .. {hi - 1}")

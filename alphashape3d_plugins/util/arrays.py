@@ -1,0 +1,64 @@
+"""Small array idioms used in several modules: read-only views and unique rows."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["readonly", "unique_rows"]
+
+
+def readonly(a: Any, dtype: Any = None) -> Any:
+    """``a`` as a C-contiguous array that cannot be written through; ``None`` stays ``None``.
+
+    Returns a read-only *view*: the caller's array keeps its own flags (freezing it in place
+    would make e.g. open3d refuse it later). No copy unless ``dtype`` or the memory layout
+    requires one.
+    """
+    if a is None:
+        return None
+    arr = np.ascontiguousarray(a, dtype=dtype)
+    view = arr.view()
+    view.setflags(write=False)
+    return view
+
+
+def unique_rows(x: NDArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Exact unique rows of a 2-D array in first-seen order.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, k)
+
+    Returns
+    -------
+    first : ndarray of int64, shape (u,)
+        Row of ``x`` where each unique row first occurs, increasing (``x[first]`` are the unique
+        rows in first-seen order).
+    inverse : ndarray of int64, shape (n,)
+        The unique row of every row: ``x[first][inverse] == x``.
+
+    Notes
+    -----
+    Rows compare with ``==`` (``-0.0`` equals ``0.0``). One ``lexsort`` over the columns; the
+    unique ids are numbered by first occurrence, so index rows that are sorted stay sorted when
+    mapped from unique ids back to rows of ``x``.
+    """
+    n = len(x)
+    if n == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64)
+    order = np.lexsort(x.T[::-1])
+    srt = x[order]
+    new = np.ones(n, dtype=bool)
+    new[1:] = (srt[1:] != srt[:-1]).any(axis=1)
+    del srt
+    group = np.cumsum(new) - 1
+    inverse = np.empty(n, dtype=np.int64)
+    inverse[order] = group
+    rep = order[new].astype(np.int64)
+    perm = np.argsort(rep)
+    rank = np.empty_like(perm)
+    rank[perm] = np.arange(len(perm))
+    return rep[perm], rank[inverse]
