@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
+from .backends import is_exact
 from .tables import State
 
 if TYPE_CHECKING:
@@ -179,7 +180,7 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
     into1[inner] = faces_into(spec.tetrahedra.vertices[t[inner, 1]], tri.vertices[rows][inner],
                               tri.opposite[rows, 1][inner])
     flip = into0 == first_in  # from the interior side's cell ...
-    if spec.backend == "cgal":
+    if is_exact(spec.backend):  # exact triangulations have no flat cells
         return flip
     inside = np.where(first_in, t[:, 0], np.maximum(t[:, 1], 0))
     outer = np.where(first_in, t[:, 1], t[:, 0])
