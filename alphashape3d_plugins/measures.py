@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 
+from . import orient
 from .tables import State
 
 if TYPE_CHECKING:
@@ -160,39 +161,14 @@ def triangle_area(shape: AlphaShape, state: State) -> float:
 
 def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_]:
     """For regular triangles ``rows``: True where the ascending vertex order faces *into*
-    the solid (so the face must be reversed to point outward).
-
-    Read off a cell's vertex order (exact): the face must point into the cell outside the
-    shape, or, on the hull or where that cell is flat (scipy backend only), away from the
-    cell inside. Work is proportional to ``len(rows)``, not to the spectrum.
-    """
-    from .shape import faces_into
-
-    spec = shape.spectrum
-    tri = spec.triangles
-    t = tri.tetrahedra[rows]
-    first_in = (t[:, 1] < 0) | (spec.tetrahedra.rho[t[:, 0]] < shape.alpha)
-    inner = t[:, 1] >= 0
-    into0 = faces_into(spec.tetrahedra.vertices[t[:, 0]], tri.vertices[rows],
-                       tri.opposite[rows, 0])
-    into1 = np.zeros(len(rows), dtype=bool)
-    into1[inner] = faces_into(spec.tetrahedra.vertices[t[inner, 1]], tri.vertices[rows][inner],
-                              tri.opposite[rows, 1][inner])
-    flip = into0 == first_in  # from the interior side's cell ...
-    if spec.backend == "cgal":
-        return flip
-    inside = np.where(first_in, t[:, 0], np.maximum(t[:, 1], 0))
-    outer = np.where(first_in, t[:, 1], t[:, 0])
-    cells = np.unique(np.r_[inside, outer[outer >= 0]])
-    flat = np.zeros(len(spec.tetrahedra), dtype=bool)
-    from .delaunay import flat_cells
-
-    flat[cells] = flat_cells(spec._centred, spec._unique_tets[cells])
-    use_outer = (outer >= 0) & flat[inside] & ~flat[np.maximum(outer, 0)]
-    # ... unless that cell is flat: then point into the cell outside.
-    into_outer = np.where(first_in, into1, into0)
-    flip[use_outer] = ~into_outer[use_outer]
-    return flip
+    the solid (so the face must be reversed to point outward); see :mod:`.orient`."""
+    spec, t = shape.spectrum, shape.spectrum.triangles
+    solid = shape.tetrahedra.state == State.INTERIOR
+    side = (~solid[t.tetrahedra[rows, 0]]).astype(np.int64)
+    ar = np.arange(len(rows))
+    return orient.outward_flip(t.vertices[rows], t.tetrahedra[rows][ar, side],
+                               t.opposite[rows][ar, side], spec.tetrahedra.vertices,
+                               spec.tetrahedra.neighbors, spec.points)
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

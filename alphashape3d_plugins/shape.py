@@ -364,21 +364,6 @@ class AlphaSpectrum:
         return measures.alpha_enclosing_all(self)
 
 
-def faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArray[np.int64]
-                ) -> NDArray[np.bool_]:
-    """True where ``(a, b, c, opposite)`` is an even permutation of the positively oriented
-    cell row, i.e. the triangle ``(a, b, c)`` faces into that cell. Exact (no coordinates)."""
-    seq = np.c_[tri, opposite]
-    pos = np.empty(seq.shape, dtype=np.int8)  # place of a, b, c, d in the cell's row
-    for k in range(4):
-        pos[:, k] = np.argmax(cells == seq[:, k, None], axis=1)
-    odd = np.zeros(len(seq), dtype=bool)
-    for i in range(4):
-        for j in range(i + 1, 4):
-            odd ^= pos[:, i] > pos[:, j]
-    return ~odd
-
-
 class _Classified:
     """A spectrum table seen at one alpha: the table's fields plus ``state``."""
 
@@ -519,7 +504,7 @@ class AlphaShape:
             Resolve non-manifold edges and pinched vertices of the regular boundary by
             duplicating vertices, so that every edge has two faces and every vertex one fan.
         """
-        from .mesh import boundary_mesh
+        from .boundary import boundary_mesh
 
         if mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
