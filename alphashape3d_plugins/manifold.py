@@ -146,8 +146,10 @@ def solid_twins(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     return _solid(fc)
 
 
-def _solid(fc: _Faces) -> NDArray[np.int64]:
-    h = np.arange(3 * len(fc.faces), dtype=np.int64)
+def _solid(fc: _Faces, h: NDArray[np.int64] | None = None) -> NDArray[np.int64]:
+    """Solid-wedge partners of half-edges ``h`` (default: all)."""
+    if h is None:
+        h = np.arange(3 * len(fc.faces), dtype=np.int64)
     a, b, x, f = fc.ends(h)
     last, p, q, _ = _walk(fc, fc.face_cell[f], x, a, b, stop_solid=False)
     # Left through (a, b, q) into a non-solid cell: that face is the partner, opposite p.
@@ -196,20 +198,35 @@ def empty_twins(fc: _Faces, h: NDArray[np.int64]) -> NDArray[np.int64]:
     return out
 
 
-def fan_labels(faces: NDArray[np.int64], twin: NDArray[np.int64]) -> NDArray[np.int64]:
+def fan_labels(faces: NDArray[np.int64], twin: NDArray[np.int64],
+               lab: NDArray[np.int64] | None = None,
+               corners: NDArray[np.int64] | None = None) -> NDArray[np.int64]:
     """Orbit label (its smallest corner) of every corner ``3 f + k`` under "next corner
     around the vertex": corner ``c`` -> the corner at the same vertex in the face of
     ``twin[c]``. Each orbit is one closed fan, i.e. one copy of its vertex. Pointer doubling:
-    ``log2`` of the largest fan rounds of two gathers."""
-    t = twin
+    ``log2`` of the largest fan rounds of two gathers.
+
+    With ``lab`` and ``corners`` (sorted, every corner at some set of vertices), only those
+    corners are relabelled (orbits never leave their vertex).
+    """
+    t = twin if corners is None else twin[corners]
     nxt = 3 * (t // 3) + (t % 3 + 1) % 3
-    lab = np.arange(len(t), dtype=np.int64)
+    if corners is None:
+        cur = np.arange(len(t), dtype=np.int64)
+    else:
+        cur = corners.copy()
+        nxt = np.searchsorted(corners, nxt)  # local positions (the set is closed)
     while True:
-        new = np.minimum(lab, lab[nxt])
-        if np.array_equal(new, lab):
-            return lab
-        lab = new
+        new = np.minimum(cur, cur[nxt])
+        if np.array_equal(new, cur):
+            break
+        cur = new
         nxt = nxt[nxt]
+    if corners is None:
+        return cur
+    out = np.array(lab, copy=True)
+    out[corners] = cur
+    return out
 
 
 def _crowded(faces: NDArray[np.int64], twin: NDArray[np.int64], lab: NDArray[np.int64],
@@ -310,22 +327,17 @@ def _match(order: NDArray[np.int64], start: NDArray[np.int64], size: NDArray[np.
     return order[start[g] + i], order[start[g] + partner]
 
 
-def _groups(faces: NDArray[np.int64], twin: NDArray[np.int64], n_vertices: int
-            ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """(half-edges, edge id) of every half-edge on an input edge with more than two faces."""
-    h = np.arange(len(twin), dtype=np.int64)
+def _edges(faces: NDArray[np.int64], n_vertices: int
+           ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Half-edges sorted by undirected edge: ``(order, start, count)`` per edge."""
     src = faces.ravel()
     dst = faces[:, [1, 2, 0]].ravel()
     key = np.minimum(src, dst) * np.int64(max(n_vertices, 1)) + np.maximum(src, dst)
     order = np.argsort(key, kind="stable")
     ks = key[order]
-    new = np.r_[True, ks[1:] != ks[:-1]]
-    start = np.flatnonzero(new)
+    start = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
     count = np.diff(np.r_[start, len(ks)])
-    many = count > 2
-    gid = np.cumsum(new) - 1
-    sel = many[gid]
-    return h[order[sel]], gid[sel]
+    return order, start, count
 
 
 def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
@@ -357,14 +369,28 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     if not len(faces):
         return faces.reshape(0, 3), np.zeros(0, dtype=np.int64)
     fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
-    twin = _solid(fc)
-    lost = twin < 0
-    if lost.any():  # cannot happen for a consistent table; never let it crash the mesh
-        log.warning("%d half-edges found no partner around their edge", int(lost.sum()))
-        twin[lost] = np.flatnonzero(lost)
-    lab = fan_labels(faces, twin)
     n_vertices = int(faces.max()) + 1
-    groups = _groups(faces, twin, n_vertices)
+    order, start, count = _edges(faces, n_vertices)
+    twin = np.arange(3 * len(faces), dtype=np.int64)
+    # Edges of two faces: the two half-edges pair (the one cycle has one solid wedge).
+    two = start[count == 2]
+    twin[order[two]], twin[order[two + 1]] = order[two + 1], order[two]
+    # Edges of 2k > 2 faces: walk each solid wedge once, from its half-edge with src < dst.
+    many = count > 2
+    gid = np.repeat(np.arange(len(count)), count)
+    sel = many[gid]
+    groups = (order[sel], gid[sel])
+    hs = groups[0]
+    fwd = hs[faces.ravel()[hs] < faces[:, [1, 2, 0]].ravel()[hs]]
+    part = _solid(fc, fwd)
+    ok = part >= 0
+    twin[fwd[ok]] = part[ok]
+    twin[part[ok]] = fwd[ok]
+    lost = np.count_nonzero(twin[twin] != np.arange(len(twin))) + np.count_nonzero(
+        (count != 2) & ~many) + np.count_nonzero(~ok)
+    if lost:  # cannot happen for a consistent table; never let it crash the mesh
+        log.warning("%d half-edges found no consistent partner around their edge", lost)
+    lab = fan_labels(faces, twin)
     solid_pair = twin.copy()
     n_groups = int(groups[1].max()) + 1 if len(groups[1]) else 0
     choice = np.zeros(n_groups, dtype=np.int64)
@@ -384,7 +410,9 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         hs, ug, order, start, size = cyc
         at, partner = _match(order, start, size, choice[ug])
         twin[hs[at]] = hs[partner]
-        lab = fan_labels(faces, twin)
+        vm = np.zeros(n_vertices, dtype=bool)
+        vm[faces.ravel()[hs]] = True
+        lab = fan_labels(faces, twin, lab, np.flatnonzero(vm[faces.ravel()]))
     left = _crowded(faces, twin, lab, groups)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))

@@ -1,0 +1,118 @@
+"""Mesh benchmark (issue 14): ``mesh()`` against the spectrum, as ratios measured in one run.
+
+For each cloud (uniform in a cube, uniform on a sphere surface) and size, one subprocess
+builds ``AlphaSpectrum(points, backend=...)``, picks alpha at the 60 % quantile of the cell
+radii (as bench_core.py), and times on *fresh* shapes (so that each time includes the
+classification and the component labels a mesh needs) ``mesh(manifold=True)`` and
+``mesh(manifold=False)``; then it checks the manifold mesh (closed, oriented, manifold, volume
+= shape volume) outside the timings.
+
+    python benchmarks/bench_mesh.py --n 1e5 1e6 --kind cube --backend cgal
+    python benchmarks/bench_mesh.py --n 1e6 --kind sphere --backend cgal
+
+Targets: mesh(manifold=True) <= 0.25x the spectrum, mesh(manifold=False) <= 0.1x.
+``--impl old`` times ``alphashape3d_plugins._old_mesh.boundary_mesh`` instead, when such a
+module (an older mesh.py, for before/after tables) is present.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import resource
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def cloud(kind: str, n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    if kind == "cube":
+        return rng.random((n, 3))
+    p = rng.normal(size=(n, 3))
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+def run_one(kind: str, n: int, backend: str, impl: str) -> dict:
+    warnings.simplefilter("ignore")
+    from alphashape3d_plugins import AlphaSpectrum
+
+    mesh_fn = None
+    if impl == "old":
+        mesh_fn = importlib.import_module("alphashape3d_plugins._old_mesh").boundary_mesh
+    pts = cloud(kind, n)
+    out: dict = {"kind": kind, "n": n, "backend": backend, "impl": impl}
+    t = time.perf_counter()
+    spec = AlphaSpectrum(pts, backend=backend)
+    out["spectrum_s"] = time.perf_counter() - t
+    alpha = float(np.quantile(spec.tetrahedra.rho, 0.6))
+    out["alpha"] = alpha
+    meshes = {}
+    for manifold in (True, False):
+        shape = spec.at(alpha)
+        t = time.perf_counter()
+        if mesh_fn is None:
+            mesh = shape.mesh(manifold=manifold)
+        else:
+            mesh = mesh_fn(shape, manifold=manifold)
+        key = "manifold" if manifold else "raw"
+        out[f"mesh_{key}_s"] = time.perf_counter() - t
+        out[f"ratio_{key}"] = out[f"mesh_{key}_s"] / out["spectrum_s"]
+        meshes[key] = (mesh, shape)
+    mesh, shape = meshes["manifold"]
+    out["faces"] = mesh.n_faces
+    topo = mesh.topology
+    out["non_manifold_edges"] = topo["non_manifold_edges"]
+    out["non_manifold_vertices"] = topo["non_manifold_vertices"]
+    out["closed_oriented_manifold"] = bool(mesh.is_watertight and mesh.is_manifold
+                                           and mesh.is_winding_consistent)
+    out["volume_rel_err"] = abs(mesh.volume - shape.volume) / shape.volume
+    out["peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", nargs="+", type=float, default=[1e5])
+    ap.add_argument("--kind", nargs="+", default=["cube"])
+    ap.add_argument("--backend", default="cgal", choices=["scipy", "cgal"])
+    ap.add_argument("--impl", default="new", choices=["new", "old"])
+    ap.add_argument("--json", type=Path)
+    ap.add_argument("--one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.one:
+        kind, n = args.one
+        print(json.dumps(run_one(kind, int(float(n)), args.backend, args.impl)))
+        return
+    rows = []
+    for kind in args.kind:
+        for n in (int(x) for x in args.n):
+            cmd = [sys.executable, __file__, "--backend", args.backend, "--impl", args.impl,
+                   "--one", kind, str(n)]
+            line = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+            rows.append(json.loads(line.strip().splitlines()[-1]))
+    print(f"backend: {args.backend}, implementation: {args.impl}\n")
+    print("| cloud | n | spectrum s | faces | mesh() s | / spectrum | mesh(manifold=False) s "
+          "| / spectrum | closed, oriented, manifold | volume rel. error | peak MB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['kind']} | {r['n']:.0e} | {r['spectrum_s']:.2f} | {r['faces']} | "
+              f"{r['mesh_manifold_s']:.3f} | {r['ratio_manifold']:.3f} | "
+              f"{r['mesh_raw_s']:.3f} | {r['ratio_raw']:.3f} | "
+              f"{r['closed_oriented_manifold']} ({r['non_manifold_edges']} edges, "
+              f"{r['non_manifold_vertices']} vertices) | {r['volume_rel_err']:.1e} | "
+              f"{r['peak_mb']:.0f} |")
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
