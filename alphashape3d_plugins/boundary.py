@@ -43,7 +43,7 @@ def _compact(faces: NDArray[np.int64], n: int) -> tuple[NDArray[np.int64], NDArr
 def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int64],
                    triangle_opposite: NDArray[np.int64], cells: NDArray[np.int64],
                    neighbors: NDArray[np.int64], solid: NDArray[np.bool_],
-                   points: NDArray[np.float64]
+                   points: NDArray[np.float64], rho: NDArray[np.float64] | None = None
                    ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Outward boundary faces of the solid cells, and the solid cell of each.
 
@@ -56,6 +56,8 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     cells, neighbors : ndarray of int, shape (T, 4)
     solid : ndarray of bool, shape (T,)
     points : ndarray of float64, shape (n, 3)
+    rho : ndarray of float64, shape (T,), optional
+        Circumradii of the cells (a cheap screen for flat cells, see ``orient.cell_parity``).
 
     Returns
     -------
@@ -69,7 +71,7 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     cell = triangle_cells[ar, side]
     opp = triangle_opposite[ar, side]
     faces = np.array(triangles, dtype=np.int64, copy=True)
-    turn = outward_flip(faces, cell, opp, cells, neighbors, points)
+    turn = outward_flip(faces, cell, opp, cells, neighbors, points, rho)
     faces[turn] = faces[turn][:, [0, 2, 1]]
     return faces, cell
 
@@ -88,7 +90,7 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
     rows = np.flatnonzero(state == REGULAR)
     solid = shape.tetrahedra.state == INTERIOR
     faces, cell = boundary_faces(tri.vertices[rows], tri.tetrahedra[rows], tri.opposite[rows],
-                                 tet.vertices, tet.neighbors, solid, spec.points)
+                                 tet.vertices, tet.neighbors, solid, spec.points, tet.rho)
     cls = np.full(len(rows), REGULAR, dtype=np.uint8)
     coords = spec.points
     if manifold and len(faces):

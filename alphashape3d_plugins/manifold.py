@@ -396,8 +396,10 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     choice = np.zeros(n_groups, dtype=np.int64)
     seen = np.zeros(0, dtype=np.int64)
     cyc = None
+    check = groups
+    src_of = faces.ravel()
     for _ in range(32):
-        bad = _crowded(faces, twin, lab, groups)
+        bad = _crowded(faces, twin, lab, check)
         if not len(bad):
             break
         if cyc is None or not np.isin(bad, seen).all():
@@ -412,8 +414,12 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         twin[hs[at]] = hs[partner]
         vm = np.zeros(n_vertices, dtype=bool)
         vm[faces.ravel()[hs]] = True
-        lab = fan_labels(faces, twin, lab, np.flatnonzero(vm[faces.ravel()]))
-    left = _crowded(faces, twin, lab, groups)
+        lab = fan_labels(faces, twin, lab, np.flatnonzero(vm[src_of]))
+        # only edges at the relabelled vertices can have changed
+        f0, k0 = np.divmod(groups[0], 3)
+        near = vm[src_of[groups[0]]] | vm[faces[f0, (k0 + 1) % 3]]
+        check = (groups[0][near], groups[1][near])
+    left = _crowded(faces, twin, lab, check)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))
     # Number the copies: by input vertex, then by first corner.

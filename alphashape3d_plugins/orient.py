@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
-from .delaunay import flat_cells
+from .delaunay import FLAT_TOL, flat_cells, signed_volumes6
 from .mesh import half_edges
 
 __all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
@@ -60,7 +60,8 @@ def faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArr
 
 
 def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
-                points: NDArray[np.float64], which: NDArray[np.int64]) -> NDArray[np.bool_]:
+                points: NDArray[np.float64], which: NDArray[np.int64],
+                rho: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
     """For the cells ``which``: True where the row's order is *negatively* oriented in the
     triangulation's consistent orientation (only flat cells can be).
 
@@ -79,11 +80,23 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
     points : ndarray of float64, shape (n, 3)
     which : ndarray of int, shape (k,)
         Rows of ``cells`` to answer for.
+    rho : ndarray of float64, shape (T,), optional
+        Circumradius of every cell: screens out the cells that cannot be flat cheaply.
     """
     which = np.asarray(which, dtype=np.int64)
     if not len(which):
         return np.zeros(0, dtype=bool)
-    todo = np.unique(which)
+    # Cheap screen first: every edge of a cell is at most its circumdiameter, so a flat cell
+    # has |det| <= FLAT_TOL (2 rho)^3 with rho its circumradius (inf or huge when flat), and
+    # the full scale-free test runs on the few cells that pass the screen.
+    det6 = signed_volumes6(points, cells[which])
+    if rho is not None:
+        screen = ~(np.abs(det6) > FLAT_TOL * (2.0 * rho[which]) ** 3)
+    else:
+        screen = np.ones(len(which), dtype=bool)
+    if not screen.any():
+        return np.zeros(len(which), dtype=bool)
+    todo = np.unique(which[screen])
     flat = flat_cells(points, cells[todo])
     if not flat.any():
         return np.zeros(len(which), dtype=bool)
@@ -124,8 +137,8 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
 
 def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
                  face_opposite: NDArray[np.int64], cells: NDArray[np.int64],
-                 neighbors: NDArray[np.int64], points: NDArray[np.float64]
-                 ) -> NDArray[np.bool_]:
+                 neighbors: NDArray[np.int64], points: NDArray[np.float64],
+                 rho: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
     """True where a boundary face, as given, points *into* its solid cell (so it must be
     reversed to point out of the solid).
 
@@ -141,6 +154,8 @@ def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         All tetrahedra, positively oriented, and their neighbours (-1 on the hull).
     points : ndarray of float64, shape (n, 3)
         Coordinates (used only to find flat cells, see :func:`cell_parity`).
+    rho : ndarray of float64, shape (T,), optional
+        Circumradii, to screen the cells cheaply (see :func:`cell_parity`).
 
     Returns
     -------
@@ -148,7 +163,7 @@ def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         Exact for every face whose solid cell is not flat; work in proportion to ``F``.
     """
     into = faces_into(cells[face_cell], faces, face_opposite)
-    return into ^ cell_parity(cells, neighbors, points, face_cell)
+    return into ^ cell_parity(cells, neighbors, points, face_cell, rho)
 
 
 def orient_sheets(faces: NDArray[np.int64], coords: NDArray[np.float64]) -> NDArray[np.int64]:
