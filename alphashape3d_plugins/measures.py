@@ -168,7 +168,8 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
     ar = np.arange(len(rows))
     return orient.outward_flip(t.vertices[rows], t.tetrahedra[rows][ar, side],
                                t.opposite[rows][ar, side], spec.tetrahedra.vertices,
-                               spec.tetrahedra.neighbors, spec.points)
+                               spec.tetrahedra.neighbors, spec.points,
+                               spec.tetrahedra.rho)
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
