@@ -27,7 +27,7 @@ from .tables import INTERIOR, REGULAR, SINGULAR
 if TYPE_CHECKING:
     from .shape import AlphaShape
 
-__all__ = ["boundary_faces", "boundary_mesh"]
+__all__ = ["cell_boundary", "boundary_faces", "boundary_mesh"]
 
 
 def _compact(faces: NDArray[np.int64], n: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -38,6 +38,43 @@ def _compact(faces: NDArray[np.int64], n: int) -> tuple[NDArray[np.int64], NDArr
     slot = np.empty(n, dtype=np.int64)
     slot[ids] = np.arange(len(ids))
     return ids, slot[faces]
+
+
+def cell_boundary(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
+                  solid: NDArray[np.bool_]
+                  ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """The faces of a set of solid cells that bound it, from the cells alone.
+
+    Parameters
+    ----------
+    cells, neighbors : ndarray of int, shape (T, 4)
+        Tetrahedra and the cell across the face opposite each vertex (-1 on the hull).
+    solid : ndarray of bool, shape (T,)
+
+    Returns
+    -------
+    triangles : ndarray of int64, shape (F, 3)
+        Every face between a solid cell and a non-solid one or the outside (as given by the
+        cell's row, not oriented).
+    triangle_cells, triangle_opposite : ndarray of int64, shape (F, 2)
+        The solid cell first, then the other cell (-1: the outside); the vertex of each
+        opposite the face (-1 for the outside).
+    """
+    sc = np.flatnonzero(solid)
+    nb = neighbors[sc]
+    out = (nb < 0) | ~solid[np.maximum(nb, 0)]
+    c, j = np.nonzero(out)
+    cell = sc[c]
+    other = nb[c, j]
+    rows = cells[cell]
+    keep = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])[j]
+    tri = np.take_along_axis(rows, keep, axis=1)
+    opp_other = np.full(len(cell), -1, dtype=np.int64)
+    inner = other >= 0
+    orow = cells[other[inner]]
+    opp_other[inner] = orow.sum(axis=1) - tri[inner].sum(axis=1)
+    return (tri.astype(np.int64), np.c_[cell, other].astype(np.int64),
+            np.c_[rows[np.arange(len(cell)), j], opp_other].astype(np.int64))
 
 
 def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int64],
