@@ -453,3 +453,13 @@ def test_random_clouds(backend, seed, n, q):  # type: ignore[no-untyped-def]
     spec = AlphaSpectrum(pts, backend=backend)
     alpha = float(np.quantile(spec.tetrahedra.rho[np.isfinite(spec.tetrahedra.rho)], q))
     check_shape_mesh(spec.at(alpha), exact=backend == "cgal")
+
+
+@pytest.mark.parametrize("alpha", [0.5, 0.8, 1.5, 3.0])
+def test_float32_torus_grid_with_flat_cells(backend, alpha):  # type: ignore[no-untyped-def]
+    # on the scipy backend qhull leaves flat cells here (no tie-break removes them): they
+    # get their orientation from their neighbours and the mesh stays closed and oriented
+    from .test_shape import _float32_torus_grid
+
+    spec = AlphaSpectrum(_float32_torus_grid(), backend=backend)
+    check_shape_mesh(spec.at(alpha), exact=backend == "cgal")
