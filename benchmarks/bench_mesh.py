@@ -4,8 +4,10 @@ For each cloud (uniform in a cube, uniform on a sphere surface) and size, one su
 builds ``AlphaSpectrum(points, backend=...)``, picks alpha at the 60 % quantile of the cell
 radii (as bench_core.py), and times on *fresh* shapes (so that each time includes the
 classification and the component labels a mesh needs) ``mesh(manifold=True)`` and
-``mesh(manifold=False)``; then it checks the manifold mesh (closed, oriented, manifold, volume
-= shape volume) outside the timings.
+``mesh(manifold=False)``, and again on shapes whose states and component labels are already
+computed (passes over the whole spectrum that ``at(alpha)`` and the measures share, so the
+second pair is the mesh's own work); then it checks the manifold mesh (closed, oriented,
+manifold, volume = shape volume) outside the timings.
 
     python benchmarks/bench_mesh.py --n 1e5 1e6 --kind cube --backend cgal
     python benchmarks/bench_mesh.py --n 1e6 --kind sphere --backend cgal
@@ -67,6 +69,19 @@ def run_one(kind: str, n: int, backend: str, impl: str) -> dict:
         out[f"mesh_{key}_s"] = time.perf_counter() - t
         out[f"ratio_{key}"] = out[f"mesh_{key}_s"] / out["spectrum_s"]
         meshes[key] = (mesh, shape)
+    # The same on a shape whose states and component labels are already computed (passes
+    # over the whole spectrum that at(alpha) and the measures share): the mesh's own work.
+    for manifold in (True, False):
+        shape = spec.at(alpha)
+        _ = (shape.triangles.state, shape.tetrahedra.state, shape.components)
+        t = time.perf_counter()
+        if mesh_fn is None:
+            shape.mesh(manifold=manifold)
+        else:
+            mesh_fn(shape, manifold=manifold)
+        key = "manifold" if manifold else "raw"
+        out[f"own_{key}_s"] = time.perf_counter() - t
+        out[f"own_ratio_{key}"] = out[f"own_{key}_s"] / out["spectrum_s"]
     mesh, shape = meshes["manifold"]
     out["faces"] = mesh.n_faces
     topo = mesh.topology
@@ -101,12 +116,15 @@ def main() -> None:
             rows.append(json.loads(line.strip().splitlines()[-1]))
     print(f"backend: {args.backend}, implementation: {args.impl}\n")
     print("| cloud | n | spectrum s | faces | mesh() s | / spectrum | mesh(manifold=False) s "
-          "| / spectrum | closed, oriented, manifold | volume rel. error | peak MB |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| / spectrum | own work: mesh() / spectrum | own: manifold=False / spectrum "
+          "| closed, oriented, manifold | volume rel. error | peak MB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['kind']} | {r['n']:.0e} | {r['spectrum_s']:.2f} | {r['faces']} | "
               f"{r['mesh_manifold_s']:.3f} | {r['ratio_manifold']:.3f} | "
               f"{r['mesh_raw_s']:.3f} | {r['ratio_raw']:.3f} | "
+              f"{r.get('own_ratio_manifold', float('nan')):.3f} | "
+              f"{r.get('own_ratio_raw', float('nan')):.3f} | "
               f"{r['closed_oriented_manifold']} ({r['non_manifold_edges']} edges, "
               f"{r['non_manifold_vertices']} vertices) | {r['volume_rel_err']:.1e} | "
               f"{r['peak_mb']:.0f} |")
