@@ -12,32 +12,17 @@ from numpy.typing import ArrayLike, NDArray
 from . import measures, query
 from ._validate import as_queries, check_alpha
 from .backends import Backend
-from .mesh import boundary_mesh
+from .boundary import boundary_mesh
 from .tables import State, classify_faces, classify_tetrahedra, classify_vertices
 
 if TYPE_CHECKING:
     from .mesh import TriangleMesh
     from .spectrum import AlphaSpectrum
 
-__all__ = ["AlphaShape", "alpha_shape", "Mode", "MODES", "faces_into"]
+__all__ = ["AlphaShape", "alpha_shape", "Mode", "MODES"]
 
 Mode = Literal["regularized", "general"]
 MODES = ("regularized", "general")
-
-
-def faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArray[np.int64]
-                ) -> NDArray[np.bool_]:
-    """True where ``(a, b, c, opposite)`` is an even permutation of the positively oriented
-    cell row, i.e. the triangle ``(a, b, c)`` faces into that cell. Exact (no coordinates)."""
-    seq = np.c_[tri, opposite]
-    pos = np.empty(seq.shape, dtype=np.int8)  # place of a, b, c, d in the cell's row
-    for k in range(4):
-        pos[:, k] = np.argmax(cells == seq[:, k, None], axis=1)
-    odd = np.zeros(len(seq), dtype=bool)
-    for i in range(4):
-        for j in range(i + 1, 4):
-            odd ^= pos[:, i] > pos[:, j]
-    return ~odd
 
 
 class _Classified:
