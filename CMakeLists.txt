@@ -23,8 +23,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# Sources in src/kernel/ (a folder whose name is not the module's, so that
+# `import alphashape3d_plugins._kernel` never finds a namespace package): the geometry,
+# table passes and point location in headers, the Python bindings in bindings.cpp.
+set(KERNEL_HEADERS src/kernel/buffer.hpp src/kernel/geometry.hpp src/kernel/locate.hpp
+                   src/kernel/tables.hpp src/kernel/timing.hpp)
 # NOMINSIZE: nanobind would otherwise build the module with -Os, which costs ~2x here.
-nanobind_add_module(_kernel NB_STATIC NOMINSIZE alphashape3d_plugins/_kernel/kernel.cpp)
+nanobind_add_module(_kernel NB_STATIC NOMINSIZE src/kernel/bindings.cpp ${KERNEL_HEADERS})
 target_compile_features(_kernel PRIVATE cxx_std_17)
 # CGAL's triangulation keeps thread_local scratch maps (64 KiB of TLS, too much for the static
 # TLS block of a dlopen'ed module): with TLS descriptors each access is a short inline path
@@ -45,3 +50,13 @@ if(TBB_LIBRARY AND TBBMALLOC_LIBRARY AND TBB_INCLUDE_DIR)
 endif()
 
 install(TARGETS _kernel LIBRARY DESTINATION alphashape3d_plugins)
+
+# The typing stub, generated from the built module (nanobind.stubgen) and installed beside it.
+# A copy is committed as alphashape3d_plugins/_kernel.pyi for mypy on a source tree; the
+# test suite checks that the two agree (tests/test_kernel.py).
+nanobind_add_stub(_kernel_stub
+  MODULE _kernel
+  OUTPUT _kernel.pyi
+  PYTHON_PATH $<TARGET_FILE_DIR:_kernel>
+  DEPENDS _kernel)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_kernel.pyi DESTINATION alphashape3d_plugins)

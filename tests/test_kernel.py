@@ -13,8 +13,6 @@ import numpy as np
 import pytest
 
 _kernel = pytest.importorskip("alphashape3d_plugins._kernel")
-if not hasattr(_kernel, "spectrum"):  # the source directory seen as a namespace package
-    pytest.skip("the compiled kernel is not built", allow_module_level=True)
 
 RHO_RTOL = 1e-7  # R's determinant formulas lose digits (README of the reference)
 
@@ -357,3 +355,18 @@ def test_releases_the_gil() -> None:
         ticks += 1
     worker.join()
     assert ticks > 1000  # the main thread ran while the kernel worked
+
+
+def test_committed_stub_is_the_generated_one(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """alphashape3d_plugins/_kernel.pyi is what nanobind.stubgen makes of the built module."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    pytest.importorskip("nanobind.stubgen")
+    out = tmp_path / "_kernel.pyi"
+    subprocess.run([sys.executable, "-m", "nanobind.stubgen", "-q", "-m",
+                    "alphashape3d_plugins._kernel", "-o", str(out)], check=True)
+    committed = Path(__file__).resolve().parents[1] / "alphashape3d_plugins" / "_kernel.pyi"
+    assert out.read_text() == committed.read_text(), (
+        "the kernel's API changed: copy build/<dir>/_kernel.pyi to alphashape3d_plugins/")

@@ -1,0 +1,423 @@
+// bindings.cpp -- the nanobind module `_kernel` of alphashape3d_plugins: Python entry points
+// over the headers (geometry.hpp: radii and predicates; tables.hpp: the triangulation and the
+// spectrum tables; locate.hpp: exact point location and membership; timing.hpp).  Here only:
+// argument checks, the GIL, Ctrl-C, and handing C++ buffers to numpy without copies.
+//
+// SPDX-License-Identifier: GPL-3.0-or-later
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <CGAL/version.h>
+
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/version.h>
+#endif
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "buffer.hpp"
+#include "geometry.hpp"
+#include "locate.hpp"
+#include "tables.hpp"
+#include "timing.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using namespace as3d;
+
+// Hand a buffer to numpy (needs the GIL); 1-D when it has no columns.
+template <class T>
+using NpArray = nb::ndarray<nb::numpy, T>;
+
+template <class T>
+NpArray<T> to_numpy(Buf<T>& buf) {
+  const std::size_t rows = buf.rows(), cols = buf.cols();
+  T* p = buf.release();
+  nb::capsule owner(p, [](void* q) noexcept { big_free(q); });
+  std::size_t shape[2] = {rows, cols};
+  return NpArray<T>(p, cols == 0 ? 1 : 2, shape, owner);
+}
+
+// Called from the thread that released the GIL: take it briefly, let Python run its signal
+// handlers; a KeyboardInterrupt (or any exception they raise) leaves as nb::python_error,
+// unwinding the computation (every buffer is RAII).
+void check_signals() {
+  nb::gil_scoped_acquire acquire;
+  if (PyErr_CheckSignals() != 0) throw nb::python_error();
+}
+
+// ------------------------------------------------------------------------------------------
+// Python entry points.
+
+using PointsIn = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
+using TetIn = nb::ndarray<const std::int64_t, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using IdxIn = nb::ndarray<const std::int64_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+
+void check_finite(const double* P, std::size_t count, const char* what) {
+  for (std::size_t i = 0; i < count; ++i)
+    if (!std::isfinite(P[i]))
+      throw std::invalid_argument(std::string(what) + ": expected finite coordinates, found " +
+                                  std::to_string(P[i]) + " at flat index " + std::to_string(i));
+}
+
+nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings) {
+  const std::int64_t n = std::int64_t(points.shape(0));
+  if (n < 4)
+    throw std::invalid_argument("points: expected at least 4 points, got " + std::to_string(n));
+  const double* P = points.data();
+  const Parallelism par = choose_parallel(parallel, n);
+  Tables out;
+  const double t0 = now(), c0 = cpu_now();
+  {
+    nb::gil_scoped_release release;
+    check_finite(P, std::size_t(n) * 3, "points");
+    compute(P, n, par, out, check_signals);
+  }
+  const double t_total = now() - t0, c_total = cpu_now() - c0;
+  nb::dict d;
+  d["tetra_vertices"] = to_numpy(out.tet_v);
+  d["tetra_neighbors"] = to_numpy(out.tet_n);
+  d["tetra_rho"] = to_numpy(out.tet_rho);
+  d["triangle_vertices"] = to_numpy(out.tri_v);
+  d["triangle_tetra"] = to_numpy(out.tri_t);
+  d["triangle_opposite"] = to_numpy(out.tri_o);
+  d["triangle_on_hull"] = to_numpy(out.tri_hull);
+  d["triangle_attached"] = to_numpy(out.tri_att);
+  d["triangle_rho"] = to_numpy(out.tri_rho);
+  d["triangle_mu"] = to_numpy(out.tri_mu);
+  d["triangle_Mu"] = to_numpy(out.tri_Mu);
+  d["edge_vertices"] = to_numpy(out.edge_v);
+  d["edge_on_hull"] = to_numpy(out.edge_hull);
+  d["edge_attached"] = to_numpy(out.edge_att);
+  d["edge_rho"] = to_numpy(out.edge_rho);
+  d["edge_mu"] = to_numpy(out.edge_mu);
+  d["edge_Mu"] = to_numpy(out.edge_Mu);
+  d["vertex_on_hull"] = to_numpy(out.vert_hull);
+  d["vertex_mu"] = to_numpy(out.vert_mu);
+  d["vertex_Mu"] = to_numpy(out.vert_Mu);
+  if (timings) {
+    nb::dict tm;
+    tm["parallel"] = out.parallel_triangulation || out.parallel_tables;
+    tm["parallel_triangulation"] = out.parallel_triangulation;
+    tm["parallel_tables"] = out.parallel_tables;
+    for (int ph = 0; ph < kPhases; ++ph) {
+      tm[kPhaseNames[ph]] = out.times.wall[ph];
+      tm[(std::string("cpu_") + kPhaseNames[ph]).c_str()] = out.times.cpu[ph];
+      tm[(std::string("peak_rss_mib_") + kPhaseNames[ph]).c_str()] = out.times.peak[ph];
+    }
+    tm["total"] = t_total;
+    tm["cpu_total"] = c_total;
+    tm["triangle_exact_calls"] = out.tri_exact;
+    tm["edge_exact_calls"] = out.edge_exact;
+    tm["tetra_radius_extended"] = out.tet_radius.extended;
+    tm["tetra_radius_exact"] = out.tet_radius.exact;
+    tm["triangle_radius_extended"] = out.tri_radius.extended;
+    tm["triangle_radius_exact"] = out.tri_radius.exact;
+    d["timings"] = tm;
+  }
+  return d;
+}
+
+// Point location and membership, for int64 and int32 tables (overloads).
+template <class I>
+using TetInT = nb::ndarray<const I, nb::shape<-1, 4>, nb::c_contig, nb::device::cpu>;
+using StartIn = std::optional<IdxIn>;
+using MaskIn = nb::ndarray<const bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+
+template <class I>
+TetTables<I> tables_of(const PointsIn& points, const TetInT<I>& tv, const TetInT<I>& tn) {
+  const std::int64_t T = std::int64_t(tv.shape(0));
+  if (std::int64_t(tn.shape(0)) != T)
+    throw std::invalid_argument("tetra_neighbors: expected " + std::to_string(T) +
+                                " rows like tetra_vertices, got " + std::to_string(tn.shape(0)));
+  return TetTables<I>{points.data(), std::int64_t(points.shape(0)), tv.data(), tn.data(), T};
+}
+
+void check_queries(const PointsIn& queries, const StartIn& start, std::int64_t T) {
+  const std::int64_t m = std::int64_t(queries.shape(0));
+  const double* Q = queries.data();
+  for (std::int64_t i = 0; i < m; ++i)
+    if (!(std::isfinite(Q[3 * i]) && std::isfinite(Q[3 * i + 1]) && std::isfinite(Q[3 * i + 2])))
+      throw std::invalid_argument("queries: expected finite coordinates, row " +
+                                  std::to_string(i) + " is not");
+  if (!start) return;
+  if (std::int64_t(start->shape(0)) != m)
+    throw std::invalid_argument("start: expected one entry per query (" + std::to_string(m) +
+                                "), got " + std::to_string(start->shape(0)));
+  const std::int64_t* S = start->data();
+  for (std::int64_t i = 0; i < m; ++i)
+    if (S[i] < 0 || S[i] >= T)
+      throw std::invalid_argument("start: entry " + std::to_string(i) + " = " +
+                                  std::to_string(S[i]) + " is not a tetrahedron row in [0, " +
+                                  std::to_string(T) + ")");
+}
+
+bool parallel_queries(std::optional<bool> parallel, std::int64_t m) {
+  if (!kHaveTbb) return false;
+  return parallel.has_value() ? *parallel : m >= kParallelTablesThreshold;
+}
+
+template <class I>
+NpArray<std::int64_t> locate(PointsIn points, TetInT<I> tetra_vertices, TetInT<I> tetra_neighbors,
+                  PointsIn queries, StartIn start, std::optional<bool> parallel) {
+  const TetTables<I> tt = tables_of<I>(points, tetra_vertices, tetra_neighbors);
+  const std::int64_t m = std::int64_t(queries.shape(0));
+  check_queries(queries, start, tt.T);
+  Buf<std::int64_t> cell(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    const Locator<I> L(tt);
+    std::int64_t* out = cell.data();
+    locate_all(L, queries.data(), m, start ? start->data() : nullptr, parallel_queries(parallel, m),
+               [&](std::int64_t i, const Location& loc) { out[i] = loc.cell; });
+  }
+  return to_numpy(cell);
+}
+
+template <class I>
+std::tuple<NpArray<std::int64_t>, NpArray<std::int8_t>, NpArray<std::int8_t>, NpArray<std::int8_t>>
+locate_simplex(PointsIn points, TetInT<I> tetra_vertices, TetInT<I> tetra_neighbors,
+                         PointsIn queries, std::optional<bool> parallel) {
+  const TetTables<I> tt = tables_of<I>(points, tetra_vertices, tetra_neighbors);
+  const std::int64_t m = std::int64_t(queries.shape(0));
+  check_queries(queries, std::nullopt, tt.T);
+  Buf<std::int64_t> cell(std::size_t(m), 0);
+  Buf<std::int8_t> type(std::size_t(m), 0), li(std::size_t(m), 0), lj(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    const Locator<I> L(tt);
+    locate_all(L, queries.data(), m, nullptr, parallel_queries(parallel, m),
+               [&](std::int64_t i, const Location& loc) {
+                 cell[std::size_t(i)] = loc.cell;
+                 type[std::size_t(i)] = loc.type;
+                 li[std::size_t(i)] = loc.li;
+                 lj[std::size_t(i)] = loc.lj;
+               });
+  }
+  return {to_numpy(cell), to_numpy(type), to_numpy(li), to_numpy(lj)};
+}
+
+template <class I>
+NpArray<bool> contains(PointsIn points, TetInT<I> tetra_vertices, TetInT<I> tetra_neighbors,
+                    MaskIn cell_inside, PointsIn queries, std::optional<bool> parallel) {
+  const TetTables<I> tt = tables_of<I>(points, tetra_vertices, tetra_neighbors);
+  const std::int64_t m = std::int64_t(queries.shape(0));
+  if (std::int64_t(cell_inside.shape(0)) != tt.T)
+    throw std::invalid_argument("cell_inside: expected one entry per tetrahedron (" +
+                                std::to_string(tt.T) + "), got " +
+                                std::to_string(cell_inside.shape(0)));
+  check_queries(queries, std::nullopt, tt.T);
+  Buf<bool> res(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    const bool* inside = cell_inside.data();
+    // A vertex is in the solid iff some INTERIOR cell has it.
+    std::vector<std::uint8_t> vin(std::size_t(tt.n), 0);
+    for (std::int64_t c = 0; c < tt.T; ++c)
+      if (inside[c])
+        for (int s = 0; s < 4; ++s) {
+          const std::int64_t v = std::int64_t(tt.TV[4 * c + s]);
+          if (v < 0 || v >= tt.n)
+            throw std::invalid_argument("tetra_vertices: row " + std::to_string(c) +
+                                        " has a vertex outside [0, n)");
+          vin[std::size_t(v)] = 1;
+        }
+    const Locator<I> L(tt);
+    bool* out = res.data();
+    locate_all(L, queries.data(), m, nullptr, parallel_queries(parallel, m),
+               [&](std::int64_t i, const Location& loc) {
+                 out[i] = L.any_incident(loc, inside, vin.data());
+               });
+  }
+  return to_numpy(res);
+}
+
+// For tests: CGAL's side_of_bounded_sphere alone (no filter).  `simplices` (m, 2) or (m, 3).
+NpArray<bool> exact_attached(PointsIn points,
+                          nb::ndarray<const std::int64_t, nb::ndim<2>, nb::c_contig,
+                                      nb::device::cpu> simplices,
+                          IdxIn others, bool filtered) {
+  const std::int64_t n = std::int64_t(points.shape(0));
+  const std::size_t m = simplices.shape(0), k = simplices.shape(1);
+  if (k != 2 && k != 3) throw std::invalid_argument("simplices: expected 2 or 3 columns");
+  if (others.shape(0) != m) throw std::invalid_argument("others: expected one per simplex");
+  const double* P = points.data();
+  const std::int64_t* Sx = simplices.data();
+  const std::int64_t* O = others.data();
+  for (std::size_t i = 0; i < m * k; ++i)
+    if (Sx[i] < 0 || Sx[i] >= n) throw std::invalid_argument("simplices: index out of range");
+  for (std::size_t i = 0; i < m; ++i)
+    if (O[i] < 0 || O[i] >= n) throw std::invalid_argument("others: index out of range");
+  Buf<bool> res(m, 0);
+  std::int64_t n_exact = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const double* t = P + 3 * O[i];
+    const std::int64_t* s = Sx + k * i;
+    if (k == 3)
+      res[i] = filtered
+                   ? TriangleGeometry(P + 3 * s[0], P + 3 * s[1], P + 3 * s[2]).attached(t, n_exact)
+                   : exact_attached_triangle(P + 3 * s[0], P + 3 * s[1], P + 3 * s[2], t);
+    else
+      res[i] = filtered ? attached_edge(P + 3 * s[0], P + 3 * s[1], t, n_exact)
+                        : exact_attached_edge(P + 3 * s[0], P + 3 * s[1], t);
+  }
+  return to_numpy(res);
+}
+
+nb::dict version() {
+  nb::dict d;
+  d["cgal"] = std::string(CGAL_VERSION_STR);
+  d["cgal_version_nr"] = std::int64_t(CGAL_VERSION_NR);
+  d["tbb"] = kHaveTbb;
+#ifdef CGAL_LINKED_WITH_TBB
+  d["tbb_version"] = std::string(TBB_VERSION_STRING);
+#else
+  d["tbb_version"] = nb::none();
+#endif
+  d["parallel_tables_threshold"] = kParallelTablesThreshold;
+  d["parallel_triangulation_threshold"] =
+      kParallelTriangulationThreshold == std::numeric_limits<std::int64_t>::max()
+          ? nb::none()
+          : nb::cast(kParallelTriangulationThreshold);
+  return d;
+}
+
+}  // namespace
+
+NB_MODULE(_kernel, m) {
+  m.doc() =
+      "CGAL kernel of alphashape3d_plugins: the 3D Delaunay triangulation and the "
+      "Edelsbrunner-Muecke alpha spectrum tables in one call.";
+  m.def("spectrum", &spectrum, "points"_a, nb::kw_only(), "parallel"_a = nb::none(),
+        "timings"_a = false,
+        R"doc(Delaunay tables and alpha intervals of the points.
+
+Parameters
+----------
+points : ndarray of float64, shape (n, 3), C-contiguous
+    n >= 4 finite points, free of exact duplicates, not all coplanar. The triangulation is
+    decided exactly on these coordinates (pass the user's own points, not a rounded
+    transform of them); radii are computed locally (on differences to a vertex of each
+    simplex), so a translated cloud gets the same radii.
+parallel : bool or None, keyword-only
+    True: CGAL's parallel (TBB) insertion and threaded table passes; False: one thread.
+    None (auto): threaded tables from ``version()["parallel_tables_threshold"]`` points,
+    sequential insertion (the parallel one loses when other processes load the machine).
+    The tables are the same either way (up to row order and the rounding of radii
+    computed from another first vertex). Ignored when built without TBB.
+timings : bool, keyword-only
+    Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks).
+
+Returns
+-------
+dict of ndarray
+    ``tetra_vertices`` (T, 4) int64 positively oriented, ``tetra_neighbors`` (T, 4) int64
+    (face opposite vertex i, -1 on the hull), ``tetra_rho`` (T,); ``triangle_vertices``
+    (F, 3) sorted rows, ``triangle_tetra`` (F, 2), ``triangle_opposite`` (F, 2) (-1 on the
+    hull), ``triangle_on_hull``, ``triangle_attached`` (F,) bool, ``triangle_rho``,
+    ``triangle_mu``, ``triangle_Mu`` (F,); ``edge_vertices`` (E, 2) sorted rows,
+    ``edge_on_hull``, ``edge_attached``, ``edge_rho``, ``edge_mu``, ``edge_Mu`` (E,);
+    ``vertex_on_hull``, ``vertex_mu``, ``vertex_Mu`` (n,). rho: circumradius (edges: half
+    length); mu, Mu: the ends of the interval where the simplex is on the boundary.
+    Indices are rows of ``points``. The arrays own C++ buffers (no copies).
+
+Notes
+-----
+Releases the GIL while it works; checks for signals (Ctrl-C) about every 0.2 s of the
+insertion and between the table passes (raising KeyboardInterrupt). Radii in double from
+coordinates local to the simplex (slivers and needles again in long double or exactly); ``attached`` decided exactly
+(CGAL's side_of_bounded_sphere behind a floating-point filter).
+
+Raises
+------
+ValueError
+    Fewer than 4 points, non-finite coordinates, duplicates, or all points coplanar.
+)doc");
+  m.def("locate", &locate<std::int64_t>, "points"_a, "tetra_vertices"_a, "tetra_neighbors"_a,
+        "queries"_a, "start"_a = nb::none(), nb::kw_only(), "parallel"_a = nb::none(),
+        R"doc(Row of a tetrahedron containing each query (closed cells), -1 outside the hull.
+
+A visibility walk with CGAL's exact orientation predicate. Without ``start`` the queries are
+sorted along a Morton curve and each walk starts from the previous query's cell (blocks of
+that order on TBB threads); with ``start`` (m,) int64, query i walks from ``start[i]``.
+
+Parameters
+----------
+points : ndarray of float64, shape (n, 3), C-contiguous
+    The coordinates the tables index (rows of ``tetra_vertices``).
+tetra_vertices, tetra_neighbors : ndarray of int64 or int32, shape (T, 4), C-contiguous
+    Positively oriented cells and their neighbours (face opposite vertex i, -1 on the hull),
+    as ``spectrum`` returns them (one dtype for both).
+queries : ndarray of float64, shape (m, 3), C-contiguous
+start : ndarray of int64, shape (m,), optional
+parallel : bool or None, keyword-only
+    None: threads from ``version()["parallel_tables_threshold"]`` queries.
+
+Returns
+-------
+ndarray of int64, shape (m,)
+    A query on a face, edge or vertex gets one of the cells around it.
+
+Notes
+-----
+Releases the GIL; reads the inputs in place. Queries outside the points' bounding box are
+outside without a walk. On tables that are not a Delaunay triangulation a walk that does
+not end within T steps falls back to testing every cell.
+
+Raises
+------
+ValueError
+    Mismatched lengths, a start outside [0, T), non-finite queries, or tables that are not
+    consistent (a vertex or neighbour index out of range).
+)doc");
+  m.def("locate", &locate<std::int32_t>, "points"_a, "tetra_vertices"_a, "tetra_neighbors"_a,
+        "queries"_a, "start"_a = nb::none(), nb::kw_only(), "parallel"_a = nb::none());
+  m.def("locate_simplex", &locate_simplex<std::int64_t>, "points"_a, "tetra_vertices"_a,
+        "tetra_neighbors"_a, "queries"_a, nb::kw_only(), "parallel"_a = nb::none(),
+        R"doc(Where each query lies, as CGAL's ``locate``: (cell, type, li, lj).
+
+``cell`` (m,) int64: a cell containing the query, -1 outside the hull; ``type`` (m,) int8:
+0 VERTEX, 1 EDGE, 2 FACET, 3 CELL, 4 OUTSIDE_CONVEX_HULL (CGAL's Locate_type numbering);
+``li``, ``lj`` (m,) int8: local vertex indices in ``cell`` (vertex: li; edge: li, lj;
+facet: li = the vertex opposite the facet; -1 otherwise). Arguments as ``locate``.
+)doc");
+  m.def("locate_simplex", &locate_simplex<std::int32_t>, "points"_a, "tetra_vertices"_a,
+        "tetra_neighbors"_a, "queries"_a, nb::kw_only(), "parallel"_a = nb::none());
+  m.def("contains", &contains<std::int64_t>, "points"_a, "tetra_vertices"_a,
+        "tetra_neighbors"_a, "cell_inside"_a, "queries"_a, nb::kw_only(),
+        "parallel"_a = nb::none(),
+        R"doc(Exact membership in the closed union of the cells where ``cell_inside`` is True.
+
+``cell_inside`` (T,) bool, C-contiguous (e.g. ``state == INTERIOR`` at one alpha); other
+arguments as ``locate``. A query on a face, edge or vertex of the solid is inside: the query
+is located exactly (``locate_simplex``) and is inside iff some cell incident to its simplex is
+marked (the two cells of a facet, the ring of cells around an edge, every cell of a vertex).
+Returns (m,) bool. Releases the GIL; reads the inputs in place.
+
+Raises
+------
+ValueError
+    Mismatched lengths, non-finite queries, or inconsistent tables.
+)doc");
+  m.def("contains", &contains<std::int32_t>, "points"_a, "tetra_vertices"_a,
+        "tetra_neighbors"_a, "cell_inside"_a, "queries"_a, nb::kw_only(),
+        "parallel"_a = nb::none());
+  m.def("_attached", &exact_attached, "points"_a, "simplices"_a, "others"_a, nb::kw_only(),
+        "filtered"_a = false,
+        "For tests: is others[i] strictly inside the smallest circumsphere of simplices[i] "
+        "(CGAL side_of_bounded_sphere; filtered=True uses the kernel's filter first).");
+  m.def("version", &version,
+        "dict: CGAL version, whether TBB is used, and the thresholds of parallel=None.");
+}

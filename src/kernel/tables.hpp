@@ -1,0 +1,694 @@
+// tables.hpp -- the Edelsbrunner-Muecke spectrum tables from a CGAL Delaunay triangulation.
+//
+// One call, `compute(points, ...)`, triangulates the points with CGAL
+// (Exact_predicates_inexact_constructions_kernel) and derives every table of the alpha spectrum
+// (the model of the R package alphashape3d): tetrahedra, triangles, edges and vertices with rho
+// (circumradius), mu and Mu (the ends of the interval where the simplex is on the boundary),
+// `on_hull` and `attached`.
+//
+// The triangulation type is a template parameter of `triangulate` only: it is the one phase
+// that touches CGAL's data structure; every later pass reads the tetrahedron tables (vertices
+// and neighbours), so another triangulation with the same cell/vertex `info()` (e.g. a regular
+// triangulation for weighted points) drops in there; its radii would need the weighted
+// formulas of geometry.hpp.
+//
+// Memory plan (it sets the order of the work): the returned tables alone take about 1.8 GiB at
+// n = 1e6 (uniform points), so the CGAL triangulation is converted to the tetrahedron tables
+// (vertices + neighbours) and destroyed before the triangle and edge tables are allocated.
+// Triangles and edges are then derived from the tables: triangle ids by a prefix sum over the
+// faces each tet "owns" (neighbour -1 or of larger id), edges by walking around each edge once
+// (a 6-bit mark per tet).  Vertices are renumbered by CGAL's insertion (Hilbert) order and tets
+// sorted by their lowest vertex, so that these passes read memory that is close together.
+//
+// Interrupts: `compute` calls `checkpoint()` from the calling thread every ~0.2 s of the
+// insertion and between phases; bindings.cpp makes it check Python's signals (Ctrl-C) and
+// throw, which unwinds and frees everything.
+//
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+#include <CGAL/Delaunay_triangulation_3.h>
+#include <CGAL/Delaunay_triangulation_cell_base_3.h>
+#include <CGAL/Spatial_sort_traits_adapter_3.h>
+#include <CGAL/Triangulation_cell_base_with_info_3.h>
+#include <CGAL/Triangulation_data_structure_3.h>
+#include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
+
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/scalable_allocator.h>
+#endif
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "buffer.hpp"
+#include "geometry.hpp"
+#include "timing.hpp"
+
+namespace as3d {
+
+using Vb = CGAL::Triangulation_vertex_base_with_info_3<std::int64_t, K>;
+using Cb = CGAL::Triangulation_cell_base_with_info_3<std::int64_t, K,
+                                                     CGAL::Delaunay_triangulation_cell_base_3<K>>;
+using SeqTds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Sequential_tag>;
+using SeqDT = CGAL::Delaunay_triangulation_3<K, SeqTds>;
+#ifdef CGAL_LINKED_WITH_TBB
+using ParTds = CGAL::Triangulation_data_structure_3<Vb, Cb, CGAL::Parallel_tag>;
+using ParDT = CGAL::Delaunay_triangulation_3<K, ParTds>;
+constexpr bool kHaveTbb = true;
+#else
+constexpr bool kHaveTbb = false;
+#endif
+
+// `parallel=None` (auto): the table passes run on TBB threads from this many points up; the
+// triangulation stays sequential (see docs/performance_kernel.md: CGAL's parallel insertion
+// pays on an idle machine and loses badly when another process competes for the cores).
+// `parallel=True` makes both parallel.
+constexpr std::int64_t kParallelTablesThreshold = 20000;
+constexpr std::int64_t kParallelTriangulationThreshold = std::numeric_limits<std::int64_t>::max();
+// Cells of the lock grid per axis for the parallel insertion (CGAL's examples use 50).
+constexpr int kLockGrid = 50;
+// The insertion calls checkpoint() after this many points when `kCheckSeconds` have passed
+// (a clock read per 4096 insertions costs nothing; at ~4 us per insertion that is ~16 ms).
+constexpr std::size_t kCheckEvery = 4096;
+constexpr double kCheckSeconds = 0.2;
+
+// Called from the calling thread between steps; may throw to abandon the computation.
+using Checkpoint = std::function<void()>;
+
+struct Tables {
+  std::int64_t n = 0, T = 0, F = 0, E = 0;
+  Buf<std::int64_t> tet_v, tet_n;
+  Buf<double> tet_rho;
+  Buf<std::int64_t> tri_v, tri_t, tri_o;
+  Buf<bool> tri_hull, tri_att;
+  Buf<double> tri_rho, tri_mu, tri_Mu;
+  Buf<std::int64_t> edge_v;
+  Buf<bool> edge_hull, edge_att;
+  Buf<double> edge_rho, edge_mu, edge_Mu;
+  Buf<bool> vert_hull;
+  Buf<double> vert_mu, vert_Mu;
+  // statistics
+  std::int64_t tri_exact = 0, edge_exact = 0;  // attached tests left to CGAL by the filter
+  RadiusStats tet_radius, tri_radius;          // radii solved in long double / exactly
+  PhaseTimes times;
+  PhaseTimer timer(Phase p) { return times.timer(p); }
+  bool parallel_triangulation = false, parallel_tables = false;
+};
+
+// ------------------------------------------------------------------------------------------
+// Small helpers over the tables.
+
+template <class Body>
+void for_range(std::int64_t n, bool parallel, const Body& body) {
+#ifdef CGAL_LINKED_WITH_TBB
+  if (parallel) {
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, 4096),
+                      [&](const tbb::blocked_range<std::int64_t>& r) { body(r.begin(), r.end()); });
+    return;
+  }
+#endif
+  (void)parallel;
+  body(std::int64_t(0), n);
+}
+
+inline int find4(const std::int64_t* row, std::int64_t x) {
+  if (row[0] == x) return 0;
+  if (row[1] == x) return 1;
+  if (row[2] == x) return 2;
+  if (row[3] == x) return 3;
+  return -1;
+}
+
+// popcount of a 4-bit face mask (no -mpopcnt in portable builds)
+constexpr std::uint8_t kPop4[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+
+constexpr int kEdgeIndex[4][4] = {{-1, 0, 1, 2}, {0, -1, 3, 4}, {1, 3, -1, 5}, {2, 4, 5, -1}};
+constexpr int kEdgeEnds[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+
+// ------------------------------------------------------------------------------------------
+// Phase 1: CGAL triangulation -> tetrahedron tables.  The triangulation dies on return.
+//
+// Internally vertices are numbered by their insertion rank (CGAL inserts in Hilbert order, and
+// the vertex container keeps creation order), and tets are sorted by their lowest-rank vertex
+// (a counting sort).  Neighbouring simplices then sit close in memory, which is what makes the
+// table passes below cache-friendly.  `perm[rank]` maps back to the input row.
+
+struct Work {
+  std::vector<std::int64_t> perm;  // rank -> input row
+  std::vector<double> Pl;          // coordinates in rank order, (n, 3)
+};
+
+template <class DT>
+void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par_tables,
+                 const Checkpoint& checkpoint) {
+  std::vector<std::pair<Point, std::int64_t>> input;
+  input.reserve(std::size_t(n));
+  for (std::int64_t i = 0; i < n; ++i) input.emplace_back(pt(P + 3 * i), i);
+
+  PhaseTimer tm = out.timer(kTriangulation);
+  DT dt;
+  double last_check = now();
+  auto maybe_check = [&]() {
+    const double t = now();
+    if (t - last_check >= kCheckSeconds) {
+      checkpoint();
+      last_check = now();
+    }
+  };
+#ifdef CGAL_LINKED_WITH_TBB
+  if constexpr (std::is_same_v<DT, ParDT>) {
+    CGAL::Bbox_3 box;
+    for (const auto& pr : input) box += pr.first.bbox();
+    typename ParDT::Lock_data_structure lock(box, kLockGrid);
+    dt.set_lock_data_structure(&lock);
+    // In pieces (each spatially sorted and inserted in parallel by CGAL), so that an interrupt
+    // is seen between them; the input order is random enough for each piece to span the box.
+    const std::size_t piece = std::max<std::size_t>(65536, std::size_t(n) / 8);
+    try {
+      for (std::size_t b = 0; b < std::size_t(n); b += piece) {
+        const std::size_t e = std::min(std::size_t(n), b + piece);
+        dt.insert(input.begin() + std::ptrdiff_t(b), input.begin() + std::ptrdiff_t(e));
+        maybe_check();
+      }
+    } catch (...) {
+      dt.set_lock_data_structure(nullptr);
+      throw;
+    }
+    dt.set_lock_data_structure(nullptr);
+  } else
+#endif
+  {
+    // What CGAL's insert(first, last) with info does (a Hilbert sort, then one insertion per
+    // point from the previous vertex), in the same order so the triangulation is the same,
+    // with a look at the clock every kCheckEvery points.
+    std::vector<std::size_t> order(static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    using Traits = CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<Point>::type>;
+    {
+      std::vector<Point> pts(static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = input[i].first;
+      CGAL::spatial_sort<CGAL::Sequential_tag>(order.begin(), order.end(),
+                                               Traits(CGAL::make_property_map(pts), K()));
+    }
+    typename DT::Vertex_handle hint;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const auto& pr = input[order[k]];
+      hint = dt.insert(pr.first, hint);
+      if (hint != typename DT::Vertex_handle()) hint->info() = pr.second;
+      if ((k + 1) % kCheckEvery == 0) maybe_check();
+    }
+  }
+  std::vector<std::pair<Point, std::int64_t>>().swap(input);
+  tm.stop();
+
+  if (dt.dimension() < 3)
+    throw std::invalid_argument("points: all points are coplanar (the Delaunay triangulation "
+                                "has dimension " + std::to_string(dt.dimension()) + ", need 3)");
+  if (std::int64_t(dt.number_of_vertices()) != n)
+    throw std::invalid_argument(
+        "points: " + std::to_string(n - std::int64_t(dt.number_of_vertices())) +
+        " rows are exact duplicates of others (remove them first)");
+
+  PhaseTimer tm2 = out.timer(kTetrahedra);
+  w.perm.resize(std::size_t(n));
+  std::int64_t r = 0;
+  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
+    w.perm[std::size_t(r)] = v->info();
+    v->info() = r++;
+  }
+  const auto inf_v = dt.infinite_vertex();
+  // key = lowest rank of the cell's vertices; counting sort of the finite cells by key
+  std::vector<std::int64_t> start(std::size_t(n) + 1, 0);
+  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
+    if (c->has_vertex(inf_v)) {
+      c->info() = -1;
+      continue;
+    }
+    std::int64_t k = c->vertex(0)->info();
+    for (int i = 1; i < 4; ++i) k = std::min(k, c->vertex(i)->info());
+    c->info() = k;
+    ++start[std::size_t(k) + 1];
+  }
+  for (std::size_t i = 0; i < std::size_t(n); ++i) start[i + 1] += start[i];
+  const std::int64_t T = start[std::size_t(n)];
+  std::vector<typename DT::Cell_handle> cells(static_cast<std::size_t>(T));
+  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
+    if (c->info() < 0) continue;
+    const std::int64_t t = start[std::size_t(c->info())]++;
+    c->info() = t;
+    cells[std::size_t(t)] = c;
+  }
+  std::vector<std::int64_t>().swap(start);
+  out.T = T;
+  out.tet_v = Buf<std::int64_t>(std::size_t(T), 4);
+  out.tet_n = Buf<std::int64_t>(std::size_t(T), 4);
+  std::int64_t* V = out.tet_v.data();
+  std::int64_t* N = out.tet_n.data();
+  // rows in id order: writes in order, reads of nearby cells
+  for_range(T, par_tables, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t t = b; t < e; ++t) {
+      const auto& c = cells[std::size_t(t)];
+      for (int i = 0; i < 4; ++i) {
+        V[4 * t + i] = c->vertex(i)->info();  // rank for now; input row at the end
+        N[4 * t + i] = c->neighbor(i)->info();
+      }
+    }
+  });
+  tm2.stop();
+}
+
+// ------------------------------------------------------------------------------------------
+// Phases 2-4 on the tables (vertex numbers are ranks until `finish`).
+
+inline void tetra_radii(const Work& w, Tables& out, bool par) {
+  const double* P = w.Pl.data();
+  const std::int64_t* V = out.tet_v.data();
+  out.tet_rho = Buf<double>(std::size_t(out.T), 0);
+  double* R = out.tet_rho.data();
+  for_range(out.T, par, [&](std::int64_t b, std::int64_t e) {
+    RadiusStats st;
+    for (std::int64_t t = b; t < e; ++t) {
+      const std::int64_t* v = V + 4 * t;
+      R[t] = circumradius_tet(P + 3 * v[0], P + 3 * v[1], P + 3 * v[2], P + 3 * v[3], st);
+    }
+    __atomic_fetch_add(&out.tet_radius.extended, st.extended, __ATOMIC_RELAXED);
+    __atomic_fetch_add(&out.tet_radius.exact, st.exact, __ATOMIC_RELAXED);
+  });
+}
+
+struct FaceIndex {
+  // Triangle ids: tet t owns its face f when the neighbour there is -1 or has a larger id;
+  // the owned faces of t get consecutive ids from first(t).  first(t) is stored as a 32-bit
+  // offset from a 64-bit base per group of 2^16 tets (at most 4 * 2^16 faces per group).
+  static constexpr int kGroupBits = 16;
+  std::vector<std::uint8_t> own;    // bit f: t owns face f
+  std::vector<std::uint32_t> rel;   // first(t) - base[t >> kGroupBits]
+  std::vector<std::int64_t> base;
+  const std::int64_t* N = nullptr;
+
+  std::int64_t first(std::int64_t t) const {
+    return base[std::size_t(t >> kGroupBits)] + std::int64_t(rel[std::size_t(t)]);
+  }
+  std::int64_t id(std::int64_t t, int f) const {
+    const std::int64_t nb = N[4 * t + f];
+    if (nb < 0 || nb > t) return first(t) + kPop4[own[std::size_t(t)] & ((1u << f) - 1u)];
+    const int g = find4(N + 4 * nb, t);
+    return first(nb) + kPop4[own[std::size_t(nb)] & ((1u << g) - 1u)];
+  }
+  void clear() {
+    std::vector<std::uint8_t>().swap(own);
+    std::vector<std::uint32_t>().swap(rel);
+    std::vector<std::int64_t>().swap(base);
+  }
+};
+
+// Sort three (input row, rank) pairs by input row.
+inline void sort3(std::int64_t* idx, std::int64_t* rk) {
+  if (idx[0] > idx[1]) std::swap(idx[0], idx[1]), std::swap(rk[0], rk[1]);
+  if (idx[1] > idx[2]) std::swap(idx[1], idx[2]), std::swap(rk[1], rk[2]);
+  if (idx[0] > idx[1]) std::swap(idx[0], idx[1]), std::swap(rk[0], rk[1]);
+}
+
+inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
+  const double* P = w.Pl.data();
+  const std::int64_t* perm = w.perm.data();
+  const std::int64_t T = out.T;
+  const std::int64_t* V = out.tet_v.data();
+  const std::int64_t* N = out.tet_n.data();
+  const double* R = out.tet_rho.data();
+  fi.N = N;
+  fi.own.resize(std::size_t(T));
+  fi.rel.resize(std::size_t(T));
+  fi.base.resize(std::size_t(T >> FaceIndex::kGroupBits) + 1);
+  std::int64_t F = 0;
+  for (std::int64_t t = 0; t < T; ++t) {
+    const std::int64_t* nb = N + 4 * t;
+    std::uint8_t m = 0;
+    for (int f = 0; f < 4; ++f)
+      if (nb[f] < 0 || nb[f] > t) m |= std::uint8_t(1u << f);
+    fi.own[std::size_t(t)] = m;
+    if ((t & ((std::int64_t(1) << FaceIndex::kGroupBits) - 1)) == 0)
+      fi.base[std::size_t(t >> FaceIndex::kGroupBits)] = F;
+    fi.rel[std::size_t(t)] = std::uint32_t(F - fi.base[std::size_t(t >> FaceIndex::kGroupBits)]);
+    F += kPop4[m];
+  }
+  out.F = F;
+  out.tri_v = Buf<std::int64_t>(std::size_t(F), 3);
+  out.tri_t = Buf<std::int64_t>(std::size_t(F), 2);
+  out.tri_o = Buf<std::int64_t>(std::size_t(F), 2);
+  out.tri_hull = Buf<bool>(std::size_t(F), 0);
+  out.tri_att = Buf<bool>(std::size_t(F), 0);
+  out.tri_rho = Buf<double>(std::size_t(F), 0);
+  out.tri_mu = Buf<double>(std::size_t(F), 0);
+  out.tri_Mu = Buf<double>(std::size_t(F), 0);
+  std::int64_t *TV = out.tri_v.data(), *TT = out.tri_t.data(), *TO = out.tri_o.data();
+  bool *TH = out.tri_hull.data(), *TA = out.tri_att.data();
+  double *TR = out.tri_rho.data(), *Tmu = out.tri_mu.data(), *TMu = out.tri_Mu.data();
+  std::int64_t n_exact_total = 0;
+  for_range(T, par, [&](std::int64_t b, std::int64_t e) {
+    std::int64_t n_exact = 0;
+    RadiusStats rst;
+    for (std::int64_t t = b; t < e; ++t) {
+      const std::uint8_t m = fi.own[std::size_t(t)];
+      std::int64_t k = fi.first(t);
+      const std::int64_t* v = V + 4 * t;
+      if (t + 2 < e)  // the rows of the neighbours two tets ahead (they may be far in memory)
+        for (int f = 0; f < 4; ++f) {
+          const std::int64_t nb2 = N[4 * (t + 2) + f];
+          if (nb2 > t + 2) {
+            __builtin_prefetch(V + 4 * nb2);
+            __builtin_prefetch(N + 4 * nb2);
+            __builtin_prefetch(R + nb2);
+          }
+        }
+      for (int f = 0; f < 4; ++f) {
+        if (!(m & (1u << f))) continue;
+        std::int64_t rk[3] = {v[(f + 1) & 3], v[(f + 2) & 3], v[(f + 3) & 3]};
+        std::int64_t idx[3] = {perm[rk[0]], perm[rk[1]], perm[rk[2]]};
+        sort3(idx, rk);
+        const double *pa = P + 3 * rk[0], *pb = P + 3 * rk[1], *pc = P + 3 * rk[2];
+        const std::int64_t d = v[f];
+        const std::int64_t nb = N[4 * t + f];
+        TV[3 * k] = idx[0];
+        TV[3 * k + 1] = idx[1];
+        TV[3 * k + 2] = idx[2];
+        TT[2 * k] = t;
+        TT[2 * k + 1] = nb;
+        TO[2 * k] = perm[d];
+        const TriangleGeometry geom(pa, pb, pc);
+        bool att = geom.attached(P + 3 * d, n_exact);
+        double mu;
+        if (nb < 0) {
+          TO[2 * k + 1] = -1;
+          TH[k] = true;
+          mu = Tmu[k] = TMu[k] = R[t];
+        } else {
+          const int g = find4(N + 4 * nb, t);
+          const std::int64_t d2 = V[4 * nb + g];
+          TO[2 * k + 1] = perm[d2];
+          TH[k] = false;
+          mu = Tmu[k] = std::min(R[t], R[nb]);
+          TMu[k] = std::max(R[t], R[nb]);
+          if (!att) att = geom.attached(P + 3 * d2, n_exact);
+        }
+        TA[k] = att;
+        // rho <= mu holds exactly (every circumsphere of a tet through the triangle contains
+        // its circle); rounding can break it by an ulp (cospherical points): clamp, as the
+        // numpy core does, so a triangle never enters the complex after its tetrahedron.
+        TR[k] = std::min(geom.circumradius(rst), mu);
+        ++k;
+      }
+    }
+    __atomic_fetch_add(&n_exact_total, n_exact, __ATOMIC_RELAXED);
+    __atomic_fetch_add(&out.tri_radius.extended, rst.extended, __ATOMIC_RELAXED);
+    __atomic_fetch_add(&out.tri_radius.exact, rst.exact, __ATOMIC_RELAXED);
+  });
+  out.tri_exact = n_exact_total;
+}
+
+// One edge, before its vertices are mapped to input rows.
+struct EdgeRecord {
+  std::int64_t a, b;  // ranks
+  double rho, mu, Mu;
+  bool hull, att;
+};
+
+// The edges first met in tets [lo, hi) (tets scanned in id order, 6 local edges each): each is
+// walked around once, and marked in every tet of its ring, so that no other tet starts it again.
+// kShared (parallel blocks): the marks are shared by all blocks, read and written with relaxed
+// atomics; a mark lost to a race costs a second walk, and the edge is emitted only by the walk
+// that first sets its bit in `claim` at its lowest-id tet.
+template <bool kShared, class Emit>
+void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint8_t* mark,
+                std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact,
+                Emit&& emit) {
+  const double* P = w.Pl.data();
+  const std::int64_t* V = out.tet_v.data();
+  const std::int64_t* N = out.tet_n.data();
+  const double* R = out.tet_rho.data();
+  const bool* TA = out.tri_att.data();
+  const double* TR = out.tri_rho.data();
+  const double inf = std::numeric_limits<double>::infinity();
+  auto get = [&](std::int64_t t) -> std::uint8_t {
+    if constexpr (kShared) return __atomic_load_n(&mark[t], __ATOMIC_RELAXED);
+    return mark[t];
+  };
+  auto set = [&](std::int64_t t, int e) {
+    const std::uint8_t m = std::uint8_t(get(t) | (1u << e));
+    if constexpr (kShared) __atomic_store_n(&mark[t], m, __ATOMIC_RELAXED);
+    else mark[t] = m;
+  };
+  (void)claim;
+  for (std::int64_t t0 = lo; t0 < hi; ++t0) {
+    for (int e0 = 0; e0 < 6; ++e0) {
+      if (get(t0) & (1u << e0)) continue;
+      set(t0, e0);
+      const int i = kEdgeEnds[e0][0], j = kEdgeEnds[e0][1];
+      const std::int64_t a = V[4 * t0 + i], b = V[4 * t0 + j];
+      const double *pa = P + 3 * a, *pb = P + 3 * b;
+      int kk = -1, ll = -1;  // the two other local indices
+      for (int s = 0; s < 4; ++s)
+        if (s != i && s != j) (kk < 0 ? kk : ll) = s;
+      double Mu = R[t0], mu = inf;
+      bool att = false;
+      std::int64_t tmin = t0;  // the lowest-id tet of the ring and the edge's index there
+      int emin = e0;
+      // Walk around the edge: cross face `ck` of `cur`, the triangle (a, b, x), x = local
+      // `cl` of cur.  Returns true when the walk comes back to t0 (interior edge), false at
+      // the hull.  The triangle's id: the lower-id tet of the two owns the face.
+      auto walk = [&](int ck, int cl) -> bool {
+        std::int64_t cur = t0, x = V[4 * cur + cl];
+        for (;;) {
+          const std::int64_t nxt = N[4 * cur + ck];
+          if (nxt >= 0) {  // what the step after next reads (the walk is latency-bound)
+            __builtin_prefetch(N + 4 * nxt);
+            __builtin_prefetch(R + nxt);
+            __builtin_prefetch(&fi.rel[std::size_t(nxt)]);
+          }
+          if (!att) att = attached_edge(pa, pb, P + 3 * x, n_exact);
+          if (nxt < 0) {
+            const std::int64_t tid = fi.first(cur) + kPop4[fi.own[cur] & ((1u << ck) - 1u)];
+            mu = std::min(mu, TA[tid] ? R[cur] : TR[tid]);
+            return false;
+          }
+          // locals of a, b, x in nxt (each there once), and of its fourth vertex
+          const std::int64_t* wv = V + 4 * nxt;
+          const int ia = (wv[1] == a) + 2 * (wv[2] == a) + 3 * (wv[3] == a);
+          const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
+          const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
+          const int im = 6 - ia - ib - ix;  // opposite the face shared with cur
+          const std::int64_t tid =
+              nxt > cur ? fi.first(cur) + kPop4[fi.own[cur] & ((1u << ck) - 1u)]
+                        : fi.first(nxt) + kPop4[fi.own[nxt] & ((1u << im) - 1u)];
+          // low(triangle) = rho if not attached else mu (= min rho of its tets)
+          mu = std::min(mu, TA[tid] ? std::min(R[cur], R[nxt]) : TR[tid]);
+          if (nxt == t0) return true;
+          const int en = kEdgeIndex[ia][ib];
+          set(nxt, en);
+          if (kShared && nxt < tmin) tmin = nxt, emin = en;
+          Mu = std::max(Mu, R[nxt]);
+          cur = nxt;
+          ck = ix;
+          x = wv[im];
+        }
+      };
+      bool hull = false;
+      if (!walk(kk, ll)) {
+        hull = true;
+        walk(ll, kk);
+      }
+      if constexpr (kShared) {
+        const std::uint8_t bit = std::uint8_t(1u << emin);
+        if (__atomic_fetch_or(&claim[tmin], bit, __ATOMIC_RELAXED) & bit) continue;
+      }
+      (void)tmin;
+      (void)emin;
+      // half the length <= every incident triangle's entry, up to rounding: clamp (as above)
+      emit(EdgeRecord{a, b, std::min(half_length(pa, pb), mu), mu, Mu, hull, att});
+    }
+  }
+}
+
+inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
+  const std::int64_t* perm = w.perm.data();
+  const std::int64_t T = out.T, n = out.n;
+  // Euler characteristic of a triangulated ball: n - E + F - T = 1.
+  const std::int64_t E = n + out.F - T - 1;
+  out.E = E;
+  out.edge_v = Buf<std::int64_t>(std::size_t(E), 2);
+  out.edge_hull = Buf<bool>(std::size_t(E), 0);
+  out.edge_att = Buf<bool>(std::size_t(E), 0);
+  out.edge_rho = Buf<double>(std::size_t(E), 0);
+  out.edge_mu = Buf<double>(std::size_t(E), 0);
+  out.edge_Mu = Buf<double>(std::size_t(E), 0);
+  std::int64_t* EV = out.edge_v.data();
+  bool *EH = out.edge_hull.data(), *EA = out.edge_att.data();
+  double *ER = out.edge_rho.data(), *Emu = out.edge_mu.data(), *EMu = out.edge_Mu.data();
+  std::vector<std::uint8_t> mark(std::size_t(T), 0);
+  auto store = [&](std::int64_t k, const EdgeRecord& r) {
+    EV[2 * k] = r.a;  // ranks until the vertex pass below
+    EV[2 * k + 1] = r.b;
+    EH[k] = r.hull;
+    EA[k] = r.att;
+    ER[k] = r.rho;
+    Emu[k] = r.mu;
+    EMu[k] = r.Mu;
+  };
+  std::int64_t count = 0, n_exact = 0;
+  auto overflow = [&]() {
+    return std::runtime_error("_kernel: more edges than Euler's formula allows (" +
+                              std::to_string(E) + ")");
+  };
+#ifdef CGAL_LINKED_WITH_TBB
+  if (par && T >= 65536) {
+    std::vector<std::uint8_t> claim(std::size_t(T), 0);
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, T, 16384),
+                      [&](const tbb::blocked_range<std::int64_t>& br) {
+      std::vector<EdgeRecord> buf;
+      buf.reserve(4096);
+      std::int64_t local_exact = 0;
+      auto flush = [&]() {
+        const std::int64_t base =
+            __atomic_fetch_add(&count, std::int64_t(buf.size()), __ATOMIC_RELAXED);
+        if (base + std::int64_t(buf.size()) > E) throw overflow();
+        for (std::size_t q = 0; q < buf.size(); ++q) store(base + std::int64_t(q), buf[q]);
+        buf.clear();
+      };
+      edge_block<true>(w, out, fi, mark.data(), claim.data(), br.begin(), br.end(),
+                       local_exact, [&](const EdgeRecord& r) {
+                         buf.push_back(r);
+                         if (buf.size() == 4096) flush();
+                       });
+      flush();
+      __atomic_fetch_add(&n_exact, local_exact, __ATOMIC_RELAXED);
+    });
+  } else
+#endif
+  {
+    (void)par;
+    edge_block<false>(w, out, fi, mark.data(), nullptr, 0, T, n_exact,
+                      [&](const EdgeRecord& r) {
+                        if (count >= E) throw overflow();
+                        store(count++, r);
+                      });
+  }
+  if (count != E)
+    throw std::runtime_error("_kernel: found " + std::to_string(count) +
+                             " edges, Euler's formula says " + std::to_string(E));
+  out.edge_exact = n_exact;
+  // not needed any more: free them before the vertex tables
+  std::vector<std::uint8_t>().swap(mark);
+  fi.clear();
+  std::vector<double>().swap(w.Pl);
+
+  // Vertices: reductions over their edges, in rank order, then scattered to input rows.
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> vmu(std::size_t(n), inf), vMu(std::size_t(n), -inf);
+  std::vector<std::uint8_t> vhull(std::size_t(n), 0);
+  for (std::int64_t k = 0; k < E; ++k) {
+    const double low = EA[k] ? Emu[k] : ER[k];
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t u = std::size_t(EV[2 * k + s]);
+      vmu[u] = std::min(vmu[u], low);
+      vMu[u] = std::max(vMu[u], EMu[k]);
+      vhull[u] |= std::uint8_t(EH[k]);
+    }
+  }
+  for_range(E, par, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t k = b; k < e; ++k) {
+      const std::int64_t ia = perm[EV[2 * k]], ib = perm[EV[2 * k + 1]];
+      EV[2 * k] = std::min(ia, ib);
+      EV[2 * k + 1] = std::max(ia, ib);
+    }
+  });
+  out.vert_hull = Buf<bool>(std::size_t(n), 0);
+  out.vert_mu = Buf<double>(std::size_t(n), 0);
+  out.vert_Mu = Buf<double>(std::size_t(n), 0);
+  for (std::int64_t r = 0; r < n; ++r) {
+    const std::size_t u = std::size_t(perm[r]);
+    out.vert_hull[u] = vhull[std::size_t(r)] != 0;
+    out.vert_mu[u] = vmu[std::size_t(r)];
+    out.vert_Mu[u] = vMu[std::size_t(r)];
+  }
+}
+
+// Give the freed triangulation back to the system before the big tables are allocated.
+// (The parallel TDS allocates through tbbmalloc; asking an unused tbbmalloc crashes it.)
+inline void release_free_memory(bool used_tbbmalloc) {
+#ifdef CGAL_LINKED_WITH_TBB
+  if (used_tbbmalloc) scalable_allocation_command(TBBMALLOC_CLEAN_ALL_BUFFERS, nullptr);
+#endif
+  (void)used_tbbmalloc;
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+struct Parallelism {
+  bool triangulation, tables;
+};
+
+inline Parallelism choose_parallel(std::optional<bool> parallel, std::int64_t n) {
+  if (!kHaveTbb) return {false, false};
+  if (parallel.has_value()) return {*parallel, *parallel};
+  return {n >= kParallelTriangulationThreshold, n >= kParallelTablesThreshold};
+}
+
+inline void compute(const double* P, std::int64_t n, Parallelism how, Tables& out,
+             const Checkpoint& checkpoint) {
+  out.n = n;
+  out.parallel_triangulation = how.triangulation;
+  out.parallel_tables = how.tables;
+  const bool par = how.tables;
+  Work w;
+#ifdef CGAL_LINKED_WITH_TBB
+  if (how.triangulation)
+    triangulate<ParDT>(P, n, out, w, how.tables, checkpoint);
+  else
+#endif
+    triangulate<SeqDT>(P, n, out, w, how.tables, checkpoint);
+  release_free_memory(how.triangulation);
+  checkpoint();
+  PhaseTimer tm = out.timer(kTetrahedra);
+  w.Pl.resize(3 * std::size_t(n));
+  for (std::int64_t r = 0; r < n; ++r)
+    std::memcpy(&w.Pl[3 * std::size_t(r)], P + 3 * w.perm[std::size_t(r)], 3 * sizeof(double));
+  tetra_radii(w, out, par);
+  tm.stop();
+  checkpoint();
+  tm = out.timer(kTriangles);
+  FaceIndex fi;
+  triangles(w, out, fi, par);
+  tm.stop();
+  checkpoint();
+  tm = out.timer(kEdges);
+  edges_and_vertices(w, out, fi, par);
+  // tetra_vertices: ranks -> input rows
+  std::int64_t* V = out.tet_v.data();
+  const std::int64_t* perm = w.perm.data();
+  for_range(4 * out.T, par, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t i = b; i < e; ++i) V[i] = perm[V[i]];
+  });
+  tm.stop();
+}
+
+}  // namespace as3d
