@@ -22,7 +22,7 @@ sysdeps:
 	  fi; \
 	fi
 
-KERNEL_SRC := $(wildcard alphashape3d_plugins/_kernel/*.cpp alphashape3d_plugins/_kernel/*.hpp)
+KERNEL_SRC := $(wildcard src/kernel/*.cpp src/kernel/*.hpp)
 
 $(STAMP): pyproject.toml CMakeLists.txt $(KERNEL_SRC) | sysdeps
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
