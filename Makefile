@@ -22,8 +22,7 @@ sysdeps:
 	  fi; \
 	fi
 
-KERNEL_SRC := $(wildcard alphashape3d_plugins/_kernel/*.cpp alphashape3d_plugins/_kernel/*.hpp \
-                         src/kernel/*.cpp src/kernel/*.hpp src/kernel/CMakeLists.txt)
+KERNEL_SRC := $(wildcard src/kernel/*.cpp src/kernel/*.hpp)
 CGAL_HEADER := /usr/include/CGAL/Delaunay_triangulation_3.h
 
 $(STAMP): pyproject.toml CMakeLists.txt $(KERNEL_SRC) | sysdeps
