@@ -43,22 +43,17 @@ API_INDEX = "alphashape3d_plugins"
 
 #: Deliberate imports that go up, (importer prefix, imported prefix): the reason is the comment.
 ALLOWED_UP: dict[tuple[str, str], str] = {
-    # Convenience methods, as trimesh's Trimesh.export calls exchange/: the neutral mesh and
-    # the shape forward to the adapters and writers, imported inside the method.
+    # Convenience methods, as trimesh's Trimesh.export calls exchange/: the neutral mesh
+    # forwards to the adapters (AlphaShape.to_* call mesh().to_*), the shape to the writers,
+    # imported inside the method.
     ("alphashape3d_plugins.mesh", "alphashape3d_plugins.convert"):
         "TriangleMesh.to_* forward to the adapter registry",
-    ("alphashape3d_plugins.mesh", "alphashape3d_plugins.io"):
-        "TriangleMesh.write forwards to the writer registry",
-    ("alphashape3d_plugins.shape", "alphashape3d_plugins.convert"):
-        "AlphaShape.to_* forward to the adapter registry",
     ("alphashape3d_plugins.shape", "alphashape3d_plugins.io"):
         "AlphaShape.write_* forward to the writers",
     ("alphashape3d_plugins.spectrum", "alphashape3d_plugins.convert"):
-        "AlphaSpectrum accepts host point clouds through the adapters' readers",
+        "AlphaSpectrum keeps a host cloud's normals and colours, read by the adapters",
     ("alphashape3d_plugins._validate", "alphashape3d_plugins.convert"):
         "the input door reads host objects through the adapters' readers",
-    ("alphashape3d_plugins.preprocess", "alphashape3d_plugins.convert"):
-        "host point attributes (normals, colours) are read by the adapters",
 }
 
 
