@@ -21,7 +21,8 @@ Where the work goes (profiles in docs/performance.md, section "Measures"):
 
 Caches on the spectrum (``spec._measure_cache``), sizes at n = 1e6 uniform points (T = 6.5e6
 cells, F = 13.4e6 triangles, E = 7.7e6 edges): unique edge rows int32 (E, 2) 62 MB; present
-vertices bool (n,) 1 MB; solid entry alphas float64 (n,) 8 MB; for the curves only: sorted
+vertices bool (n,) 1 MB; triangle areas, filled for the rows some alpha selected, 8 F bytes =
+107 MB; solid entry alphas float64 (n,) 8 MB; for the curves only: sorted
 entry alphas of cells, triangles, edges 8 (T + F + E) bytes = 220 MB, the volume prefix sums
 8 T bytes (104 MB with the sorted radii), the two forests 8 n and 8 T bytes at most; per alpha
 (the last two alphas asked, shared by ``components``, ``n_components`` and ``betti``): vertex
@@ -330,10 +331,23 @@ def triangle_areas(spec: AlphaSpectrum, rows: NDArray[np.int64] | None = None
     return 0.5 * np.linalg.norm(_triangle_normals(spec, rows), axis=1)  # type: ignore[no-any-return]
 
 
+def _cached_areas(spec: AlphaSpectrum, rows: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Areas of triangles ``rows``, each computed the first time some alpha asks for it and
+    kept (8 F bytes; NaN = not computed yet): a sheet of 2e6 singular triangles (1e6 points
+    on a sphere) is then one gather at the next alpha instead of 2e6 cross products."""
+    store = _cache(spec, "tri_area", lambda: np.full(len(spec.triangles), np.nan))
+    areas = np.take(store, rows)
+    missing = np.isnan(areas)
+    if missing.any():
+        todo = rows[missing]
+        areas[missing] = store[todo] = triangle_areas(spec, todo)
+    return areas
+
+
 def triangle_area(shape: AlphaShape, state: State) -> float:
     """Total area of the triangles in ``state``: areas of those rows only, in table order."""
     rows = np.flatnonzero(shape.triangles.state == state)
-    return float(triangle_areas(shape.spectrum, rows).sum())
+    return float(_cached_areas(shape.spectrum, rows).sum())
 
 
 def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_]:
