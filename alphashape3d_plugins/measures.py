@@ -21,7 +21,8 @@ Where the work goes (profiles in docs/performance.md, section "Measures"):
 
 Caches on the spectrum (``spec._measure_cache``), sizes at n = 1e6 uniform points (T = 6.5e6
 cells, F = 13.4e6 triangles, E = 7.7e6 edges): unique edge rows int32 (E, 2) 62 MB; present
-vertices bool (n,) 1 MB; solid entry alphas float64 (n,) 8 MB; for the curves only: sorted
+vertices bool (n,) 1 MB; triangle areas, filled for the rows some alpha selected, 8 F bytes =
+107 MB; solid entry alphas float64 (n,) 8 MB; for the curves only: sorted
 entry alphas of cells, triangles, edges 8 (T + F + E) bytes = 220 MB, the volume prefix sums
 8 T bytes (104 MB with the sorted radii), the two forests 8 n and 8 T bytes at most; per alpha
 (the last two alphas asked, shared by ``components``, ``n_components`` and ``betti``): vertex
@@ -37,7 +38,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import orient
-from .tables import State
+from ._geometry import cross
+from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
     from .shape import AlphaShape, AlphaSpectrum
@@ -97,8 +99,8 @@ def _n_unique(spec: AlphaSpectrum) -> int:
 
 def _unique_edges(spec: AlphaSpectrum) -> NDArray[np.integer]:
     """Edges as rows of the unique points, shape (E, 2) (int32 below 2**31 points)."""
-    return _cache(spec, "uedges", lambda: spec._unique_of_input[spec.edges.vertices].astype(
-        _index_dtype(_n_unique(spec))))
+    return _cache(spec, "uedges", lambda: np.take(spec._unique_of_input, spec.edges.vertices)
+                  .astype(_index_dtype(_n_unique(spec))))
 
 
 def _present_vertices(spec: AlphaSpectrum) -> NDArray[np.bool_]:
@@ -206,7 +208,7 @@ def _vertex_labels(spec: AlphaSpectrum, alpha: float) -> tuple[int, NDArray[np.i
             k = int(np.searchsorted(w, alpha, side="left"))
             at["labels"] = _connected(_n_unique(spec), a[:k], b[:k])
         else:
-            e = _unique_edges(spec)[_face_in_complex(spec.edges, alpha)]
+            e = np.compress(_face_in_complex(spec.edges, alpha), _unique_edges(spec), axis=0)
             at["labels"] = _connected(_n_unique(spec), e[:, 0], e[:, 1])
     return at["labels"]  # type: ignore[no-any-return]
 
@@ -314,10 +316,14 @@ def _triangle_normals(spec: AlphaSpectrum, rows: NDArray[np.int64] | None = None
                       ) -> NDArray[np.float64]:
     """(b - a) x (c - a) for the ascending vertex order of triangles ``rows`` (all when None):
     length = twice the area. Not cached: a shape needs only its own few rows."""
-    v = spec._unique_of_input[spec.triangles.vertices if rows is None
-                              else spec.triangles.vertices[rows]]
+    tri = spec.triangles.vertices if rows is None else np.take(spec.triangles.vertices, rows,
+                                                               axis=0)
+    v = np.take(spec._unique_of_input, tri)
     c = spec._centred
-    return np.cross(c[v[:, 1]] - c[v[:, 0]], c[v[:, 2]] - c[v[:, 0]])
+    # np.take and the row-wise cross: 2.4x and 1.6x faster than fancy indexing and np.cross
+    # on 2e5 rows (measured), the same float operations, so the same bits.
+    a = np.take(c, v[:, 0], axis=0)
+    return cross(np.take(c, v[:, 1], axis=0) - a, np.take(c, v[:, 2], axis=0) - a)
 
 
 def triangle_areas(spec: AlphaSpectrum, rows: NDArray[np.int64] | None = None
@@ -326,10 +332,23 @@ def triangle_areas(spec: AlphaSpectrum, rows: NDArray[np.int64] | None = None
     return 0.5 * np.linalg.norm(_triangle_normals(spec, rows), axis=1)  # type: ignore[no-any-return]
 
 
+def _cached_areas(spec: AlphaSpectrum, rows: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Areas of triangles ``rows``, each computed the first time some alpha asks for it and
+    kept (8 F bytes; NaN = not computed yet): a sheet of 2e6 singular triangles (1e6 points
+    on a sphere) is then one gather at the next alpha instead of 2e6 cross products."""
+    store = _cache(spec, "tri_area", lambda: np.full(len(spec.triangles), np.nan))
+    areas = np.take(store, rows)
+    missing = np.isnan(areas)
+    if missing.any():
+        todo = rows[missing]
+        areas[missing] = store[todo] = triangle_areas(spec, todo)
+    return areas
+
+
 def triangle_area(shape: AlphaShape, state: State) -> float:
     """Total area of the triangles in ``state``: areas of those rows only, in table order."""
     rows = np.flatnonzero(shape.triangles.state == state)
-    return float(triangle_areas(shape.spectrum, rows).sum())
+    return float(_cached_areas(shape.spectrum, rows).sum())
 
 
 def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_]:
