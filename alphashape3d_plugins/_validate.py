@@ -132,11 +132,6 @@ def as_queries(points: Any) -> NDArray[np.float64]:
     return as_points(arr, min_points=0, name="query points")
 
 
-def _alpha_error(alpha: Any, what: str = "alpha must be a positive finite number (a radius)"
-                 ) -> ValueError:
-    return ValueError(f"{what}, got {alpha!r}")
-
-
 def check_alpha(alpha: Any) -> float:
     """Return ``alpha`` as a positive finite float (a radius), or raise ``ValueError``.
 
@@ -146,13 +141,14 @@ def check_alpha(alpha: Any) -> float:
     if isinstance(alpha, np.ndarray) and alpha.ndim == 0:
         alpha = alpha[()]
     if isinstance(alpha, (bool, np.bool_)) or not isinstance(alpha, numbers.Real):
-        raise _alpha_error(alpha)
+        raise ValueError(f"alpha must be a positive number (a radius), got {alpha!r}")
     try:
         value = float(alpha)
     except (TypeError, ValueError, OverflowError):
-        raise _alpha_error(alpha) from None
+        raise ValueError(f"alpha must be a positive finite radius, got an {type(alpha).__name__}"
+                         " too large for a float") from None
     if not math.isfinite(value) or value <= 0:
-        raise _alpha_error(alpha)
+        raise ValueError(f"alpha must be a positive finite radius, got {value!r}")
     return value
 
 

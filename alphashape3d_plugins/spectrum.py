@@ -15,7 +15,7 @@ from .backends import Backend
 from .backends.contract import SpectrumTables
 from .backends.scipy import delaunay_scipy, spectrum_from_triangulation
 from .delaunay import Triangulation, cell_neighbors, signed_volumes6
-from .preprocess import Prepared, prepare, prepare_given
+from .preprocess import Prepared, check_spans_3d, prepare, prepare_given
 from .shape import AlphaShape
 from .tables import EdgeTable, TetrahedronTable, TriangleTable, VertexTable
 from .tolerances import TOL
@@ -107,7 +107,12 @@ class AlphaSpectrum:
             self.point_attributes = attributes_from_object(points)
         self.points_perturbed: NDArray[np.float64] | None = prep.perturbed
         assert prep.backend is not None
-        tables, info = prep.backend.build(prep.coords)
+        try:
+            tables, info = prep.backend.build(prep.coords)
+        except ValueError as err:
+            if "dimension" in str(err):  # an exact backend found the points flat: say how
+                check_spans_3d(prep.coords)
+            raise
         self._set_tables(prep, tables, info)
 
     def _set_tables(self, prep: Prepared, tables: SpectrumTables, info: dict[str, Any]) -> None:
@@ -121,30 +126,42 @@ class AlphaSpectrum:
         self._rep = rep
 
         # Points qhull merged into a vertex (closer than its precision) share that vertex.
-        u_eff = np.arange(len(rep), dtype=np.int64)
         cop = info["coplanar"]
+        identity = len(rep) == len(inverse) and not len(cop)
         if len(cop):
+            u_eff = np.arange(len(rep), dtype=np.int64)
             u_eff[cop[:, 0]] = cop[:, 1]
             log.warning("%d point(s) closer than qhull's precision to another were merged",
                         len(cop))
-        self._unique_of_input = u_eff[inverse]  # (n,) row of _centred for every input point
-        to_input = rep  # unique id -> input index of its first copy
-
-        self.tetrahedra = TetrahedronTable(
-            to_input[tables.tetra_vertices], tables.tetra_neighbors, tables.tetra_rho)
+            self._unique_of_input = u_eff[inverse]  # (n,) row of _centred for every input
+        else:
+            self._unique_of_input = inverse
+        if identity:
+            # No duplicates and no merged points: unique ids are input rows (rep and inverse
+            # are arange), so the tables are used as the backend made them, without a mapping
+            # (a gather over every index array: 10% of the construction at 1e5 points).
+            tet_v, tri_v = tables.tetra_vertices, tables.triangle_vertices
+            tri_opp, edge_v = tables.triangle_opposite, tables.edge_vertices
+            twin = inverse
+            v_hull, v_mu, v_Mu = tables.vertex_on_hull, tables.vertex_mu, tables.vertex_Mu
+        else:
+            to_input = rep  # unique id -> input index of its first copy
+            tet_v, tri_v = to_input[tables.tetra_vertices], to_input[tables.triangle_vertices]
+            tri_opp = np.where(tables.triangle_opposite >= 0,
+                               to_input[np.maximum(tables.triangle_opposite, 0)], -1)
+            edge_v = to_input[tables.edge_vertices]
+            uq = self._unique_of_input
+            twin = to_input[uq]
+            v_hull, v_mu, v_Mu = (tables.vertex_on_hull[uq], tables.vertex_mu[uq],
+                                  tables.vertex_Mu[uq])
+        self.tetrahedra = TetrahedronTable(tet_v, tables.tetra_neighbors, tables.tetra_rho)
         self.triangles = TriangleTable(
-            to_input[tables.triangle_vertices], tables.triangle_tetra,
-            np.where(tables.triangle_opposite >= 0,
-                     to_input[np.maximum(tables.triangle_opposite, 0)], -1),
-            tables.triangle_on_hull, tables.triangle_attached, tables.triangle_rho,
-            tables.triangle_mu, tables.triangle_Mu)
-        self.edges = EdgeTable(
-            to_input[tables.edge_vertices], tables.edge_on_hull, tables.edge_attached,
-            tables.edge_rho, tables.edge_mu, tables.edge_Mu)
-        uq = self._unique_of_input
-        self.vertices = VertexTable(
-            to_input[uq], tables.vertex_on_hull[uq], tables.vertex_mu[uq],
-            tables.vertex_Mu[uq])
+            tri_v, tables.triangle_tetra, tri_opp, tables.triangle_on_hull,
+            tables.triangle_attached, tables.triangle_rho, tables.triangle_mu,
+            tables.triangle_Mu)
+        self.edges = EdgeTable(edge_v, tables.edge_on_hull, tables.edge_attached,
+                               tables.edge_rho, tables.edge_mu, tables.edge_Mu)
+        self.vertices = VertexTable(twin, v_hull, v_mu, v_Mu)
 
     @classmethod
     def from_tetrahedra(cls, points: Any, tetrahedra: Any, *,

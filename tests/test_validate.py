@@ -81,7 +81,7 @@ def test_large_int64_and_longdouble_warn() -> None:
 @pytest.mark.parametrize("alpha", [10**400, -(10**400), 0, -1.0, math.nan, math.inf, "2",
                                    b"2", True, np.bool_(False), None, [0.3], 1j, np.nan])
 def test_check_alpha_refuses(alpha: object) -> None:
-    with pytest.raises(ValueError, match="alpha must be a positive finite number"):
+    with pytest.raises(ValueError, match="alpha must be a positive (number|finite radius)"):
         check_alpha(alpha)
 
 

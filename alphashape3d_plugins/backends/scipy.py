@@ -46,7 +46,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import Delaunay, QhullError
 
 from .._geometry import cross as _cross
 from .._geometry import dot as _dot
@@ -314,7 +313,12 @@ def _run_interruptibly(func: Any, *args: Any) -> Any:
     return box["value"]
 
 
-def _qhull(points: NDArray[np.float64]) -> Delaunay:
+def _qhull(points: NDArray[np.float64]) -> Any:
+    # scipy.spatial is imported on first use, not at module level: it is most of the
+    # package's import time (0.6 of 0.69 s, issue 14), and the cgal path and
+    # from_tetrahedra (which use this module's interval code) never need qhull.
+    from scipy.spatial import Delaunay, QhullError
+
     try:
         if threading.current_thread() is threading.main_thread():
             return _run_interruptibly(Delaunay, points)

@@ -42,13 +42,19 @@ def unique_rows(x: NDArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
 
     Notes
     -----
-    Rows compare with ``==`` (``-0.0`` equals ``0.0``). One ``lexsort`` over the columns; the
-    unique ids are numbered by first occurrence, so index rows that are sorted stay sorted when
-    mapped from unique ids back to rows of ``x``.
+    Rows compare with ``==`` (``-0.0`` equals ``0.0``). float64 rows are first hashed (one
+    int64 per row) and the hashes sorted: without two equal hashes there is no duplicate, and
+    ``first`` and ``inverse`` are ``arange(n)`` (the common case: 0.12 s instead of the
+    lexsort's 0.9 s at 1e5 points on a loaded machine). Otherwise one ``lexsort`` over the
+    columns; the unique ids are numbered by first occurrence, so index rows that are sorted stay
+    sorted when mapped from unique ids back to rows of ``x``.
     """
     n = len(x)
     if n == 0:
         return np.empty(0, np.int64), np.empty(0, np.int64)
+    if x.dtype == np.float64 and x.shape[1:] == (3,) and not _may_have_duplicates(x):
+        ident = np.arange(n, dtype=np.int64)
+        return ident, ident
     order = np.lexsort(x.T[::-1])
     srt = x[order]
     new = np.ones(n, dtype=bool)
@@ -62,3 +68,19 @@ def unique_rows(x: NDArray) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     rank = np.empty_like(perm)
     rank[perm] = np.arange(len(perm))
     return rep[perm], rank[inverse]
+
+
+_HASH = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9], dtype=np.uint64)
+
+
+def _may_have_duplicates(x: NDArray[np.float64]) -> bool:
+    """For (n, 3) float64 rows: False only when no two rows are equal (equal rows have equal
+    hashes; -0.0 and 0.0 get the same bits first). A hash collision only sends the caller to
+    the exact path."""
+    bits = (x + 0.0).view(np.uint64)  # + 0.0 turns -0.0 into 0.0
+    with np.errstate(over="ignore"):
+        h = bits[:, 0] * _HASH[0]
+        h ^= bits[:, 1] * _HASH[1]
+        h ^= bits[:, 2] * _HASH[2]
+    h.sort()
+    return bool((h[1:] == h[:-1]).any())
