@@ -9,7 +9,9 @@ on 1e6 queries and the curves (volume, components, Betti numbers) over 100 alpha
     python benchmarks/bench_core.py --n 1e5 1e6 --backend scipy
     python benchmarks/bench_core.py --n 1e4 1e5 --backend cgal --json out.json
 
-Prints a Markdown table; ratios are against the Delaunay alone in the same run.
+Prints a Markdown table; ratios are against the Delaunay alone in the same run. The JSON also
+has ``build_s`` (the backend's bare build, same process) and ``layer_s`` (the Python layer of
+``AlphaSpectrum`` around it).
 Targets (issue 2): spectrum <= 1.4x Delaunay; at(alpha) <= 5% of the construction; peak
 memory <= 4 GB at n = 1e6.
 """
@@ -55,10 +57,17 @@ def run_one(kind: str, n: int, what: str, backend: str) -> dict:
     else:
         warnings.simplefilter("ignore")
         from alphashape3d_plugins import AlphaSpectrum
+        from alphashape3d_plugins.backends import REGISTRY
 
+        # The backend's bare build (the tables of the unique points, contract-checked) in the
+        # same process: spectrum_s - build_s is the Python layer around it (issue 14).
+        t = time.perf_counter()
+        REGISTRY[backend].build(pts)  # the clouds here have no duplicates
+        out["build_s"] = time.perf_counter() - t
         t = time.perf_counter()
         spec = AlphaSpectrum(pts, backend=backend)
         out["spectrum_s"] = time.perf_counter() - t
+        out["layer_s"] = out["spectrum_s"] - out["build_s"]
         out["peak_spectrum_mb"] = _peak_mb()
         alpha = float(np.quantile(spec.tetrahedra.rho, 0.6))
         out["alpha"] = alpha
