@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
 if TYPE_CHECKING:
-    from .shape import AlphaSpectrum
+    from .spectrum import AlphaSpectrum
 
 __all__ = [
     "AlphaRequest", "parse_alpha", "parse_number", "resolve_alpha", "median_spacing",

@@ -59,7 +59,6 @@ from .choose import (
     suggested_alphas,
     voxel_downsample,
 )
-from .convert import require
 from .io import (
     POINT_WRITE_FORMATS,
     READ_FORMATS,
@@ -72,8 +71,9 @@ from .io import (
     write_points,
 )
 from .plot import plot_membership, plot_shape, plot_spectrum
-from .shape import AlphaSpectrum
+from .spectrum import AlphaSpectrum
 from .util.files import atomic_write, resolve_output
+from .util.optional import require
 
 __all__ = ["main", "build_parser", "EXIT_CODES", "CLIError"]
 

@@ -42,7 +42,8 @@ from ._geometry import cross
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
-    from .shape import AlphaShape, AlphaSpectrum
+    from .shape import AlphaShape
+    from .spectrum import AlphaSpectrum
 
 __all__ = [
     "components", "solid_components", "volume_by_component", "triangle_area", "surface_normals",

@@ -15,7 +15,7 @@ from alphashape3d_plugins import AlphaSpectrum, TriangleMesh, cli
 from alphashape3d_plugins import demo as ashdemo
 from alphashape3d_plugins.io import read_points, write_mesh, write_points
 
-from .helpers import TORI, subprocess_env
+from .helpers import ROOT, TORI, subprocess_env
 
 Run = Callable[..., tuple[int, str, str]]
 

@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..convert import require
 from ..util.files import atomic_write
+from ..util.optional import require
 from ._common import FileFormat, mesh_arrays
 
 if TYPE_CHECKING:

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..convert import require
+from ..util.optional import require
 from ._common import FileFormat, _Bad
 
 __all__ = ["read_las", "FORMATS"]
