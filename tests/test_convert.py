@@ -29,12 +29,12 @@ from alphashape3d_plugins.convert.neutral import ATTRIBUTES, carried
 #: Colour precision of each target: exact floats, or 8 bits rounded to the nearest level.
 COLOR_TOL = {"open3d": 0.0, "open3d.t": 0.0, "trimesh": 0.5 / 255 + 1e-12,
              "pymeshlab": 0.5 / 255 + 1e-12, "meshset": 0.5 / 255 + 1e-12, "pyvista": 0.0}
-_FACE = ("face_alpha", "face_class", "face_component")
-#: The named E-M attributes each target stores. A bare pymeshlab Mesh carries the face ones
-#: only: vertex custom attributes crash pymeshlab once the Mesh is added to a MeshSet.
+#: The named E-M attributes each target stores. A bare pymeshlab Mesh carries none (only
+#: the quality slots): custom attributes on a Mesh given to add_mesh crash pymeshlab once the
+#: Mesh is freed (test_pymeshlab_idioms_do_not_crash); a MeshSet layer carries them all.
 NAMED = {"open3d": (), "open3d.t": tuple(ATTRIBUTES), "trimesh": tuple(ATTRIBUTES),
-         "pymeshlab": _FACE, "meshset": tuple(ATTRIBUTES), "pyvista": tuple(ATTRIBUTES)}
-#: Targets that keep the input's vertex normals (MeshLab recomputes them on a bare Mesh).
+         "pymeshlab": (), "meshset": tuple(ATTRIBUTES), "pyvista": tuple(ATTRIBUTES)}
+#: Targets that keep the input's vertex normals (MeshLab recomputes them from the faces).
 NORMALS = {"open3d": True, "open3d.t": True, "trimesh": True, "pymeshlab": False,
            "meshset": True, "pyvista": True}
 TARGETS = list(COLOR_TOL)
@@ -135,6 +135,10 @@ def test_meshlab_quality_slots(decorated):  # type: ignore[no-untyped-def]
     np.testing.assert_array_equal(m.vertex_scalar_array(), decorated.vertex_component)
     np.testing.assert_array_equal(m.vertex_custom_scalar_attribute_array("input_index"),
                                   decorated.vertex_ids)
+    bare = to_pymeshlab(decorated)  # only the quality slots, no custom attributes
+    np.testing.assert_array_equal(bare.face_scalar_array(), decorated.face_alpha)
+    with pytest.raises(Exception, match="alpha"):
+        bare.face_custom_scalar_attribute_array("alpha")
 
 
 def test_foreign_mesh_gains_no_attributes():  # type: ignore[no-untyped-def]
@@ -332,3 +336,72 @@ def test_require_messages(tmp_path, monkeypatch):  # type: ignore[no-untyped-def
     assert 'pip install "alphashape3d-plugins[open3d]"' in str(info.value)
     assert isinstance(info.value.__cause__, OSError)
     sys.modules.pop("broken_lib_42", None)
+
+
+# ----------------------------------------------------------------------------- pymeshlab idioms
+_PML_IDIOMS = """
+import os, sys, numpy as np, pymeshlab
+from alphashape3d_plugins import AlphaSpectrum
+from alphashape3d_plugins.convert import add_to_meshset
+import meshlab_filter
+rng = np.random.default_rng(int(sys.argv[2]))
+pts = rng.random((300, 3))
+shape = AlphaSpectrum(pts, backend="scipy").at(0.35)
+ms = pymeshlab.MeshSet()
+how = sys.argv[1]
+if how == "add_mesh":            # the idiom of issue 13: a bare Mesh into a MeshSet
+    ms.add_mesh(shape.to_pymeshlab(), "x")
+elif how == "add_mesh_colored":
+    ms.add_mesh(shape.to_pymeshlab(color_by="component"), "x")
+elif how == "add_to_meshset":
+    add_to_meshset(ms, shape.mesh(), "x")
+elif how == "to_meshset":
+    ms = shape.to_meshset()
+elif how == "filter":
+    ms.add_mesh(pymeshlab.Mesh(pts), "cloud")
+    meshlab_filter.generate_alphashape3d(ms, alpha=0.35)
+n = ms.current_mesh().face_number()
+ms.compute_scalar_by_function_per_vertex(q="x")
+ms.compute_scalar_by_function_per_face(q="x0 + y1")
+ms.compute_selection_by_condition_per_vertex(condselect="q > 0.5")
+ms.compute_color_by_function_per_vertex(x="255*x", y="0", z="0")
+path = os.path.join(sys.argv[3], "layer.ply")
+ms.save_current_mesh(path)
+ms.load_new_mesh(path)
+assert ms.current_mesh().face_number() == n > 0
+ms2 = pymeshlab.MeshSet()
+ms2.add_mesh(ms.current_mesh(), "copy")     # a reloaded layer into another MeshSet
+ms2.compute_scalar_by_function_per_vertex(q="y")
+print("ok", n)
+"""
+
+
+@pytest.mark.parametrize("how", ["add_mesh", "add_mesh_colored", "add_to_meshset",
+                                 "to_meshset", "filter"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pymeshlab_idioms_do_not_crash(how, seed, tmp_path):  # type: ignore[no-untyped-def]
+    """Issue 13: what a pymeshlab user does next (per-vertex and per-face formula filters,
+    colour, save, reload, copy to another MeshSet) on each way our mesh enters a MeshSet. In a
+    subprocess, so that a segmentation fault (exit -11 / 139) fails this test instead of
+    killing pytest."""
+    pytest.importorskip("pymeshlab")
+    import os
+    import subprocess
+
+    from .conftest import ROOT
+
+    r = subprocess.run([sys.executable, "-c", _PML_IDIOMS, how, str(seed), str(tmp_path)],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stderr[-2000:]}"
+    assert r.stdout.startswith("ok")
+
+
+def test_pymeshlab_custom_attributes_on_request(decorated):  # type: ignore[no-untyped-def]
+    """Opt-in on a bare Mesh (for Python use only, see the module): every attribute is read
+    back exactly, as from a MeshSet layer."""
+    pytest.importorskip("pymeshlab")
+    for obj in (to_pymeshlab(decorated, custom_attributes=True), to_meshset(decorated)):
+        back = from_object(obj)
+        assert set(carried(back)) == set(ATTRIBUTES)
+        _assert_same(decorated, back, color_tol=COLOR_TOL["pymeshlab"], names=tuple(ATTRIBUTES))

@@ -491,3 +491,85 @@ def test_meshlab_per_vertex_filters_run_on_our_layer():
         print("ok")
     """)
     assert r.returncode == 0, f"exit {r.returncode}: {r.stderr[-2000:]}"
+
+
+# ----------------------------------------------------------------------------- pymeshlab's doors
+def test_registered_filters_reach_pymeshlab_entry_points(capfd):  # type: ignore[no-untyped-def]
+    """After register(): apply_filter, filter_list, search, print_filter_parameter_list and
+    print_filter_list find ours; unregister() restores pymeshlab's own functions."""
+    originals = (pymeshlab.filter_list, pymeshlab.search, pymeshlab.print_filter_parameter_list,
+                 pymeshlab.MeshSet.__dict__["apply_filter"])
+    names = meshlab_filter.register()
+    try:
+        ms = meshset(np.random.default_rng(2).random((200, 3)))
+        direct = get_alphashape3d_measures(ms, alpha=0.3)
+        for name in names:
+            assert name in pymeshlab.filter_list()
+        out = ms.apply_filter("generate_alphashape3d", alpha=0.3)
+        assert out["mesh_volume"] == direct["mesh_volume"] and ms.mesh_number() == 2
+        # pymeshlab's own filters still go through apply_filter and the bound methods
+        assert ms.apply_filter("get_topological_measures")["faces_number"] == out["faces_number"]
+        assert ms.get_topological_measures()["faces_number"] == out["faces_number"]
+        capfd.readouterr()
+        pymeshlab.search("alpha")
+        cap = capfd.readouterr()
+        found = cap.out + cap.err
+        assert "generate_alpha_shape" in found and "generate_alphashape3d" in found
+        pymeshlab.print_filter_parameter_list("generate_alphashape3d")
+        cap = capfd.readouterr()
+        text = cap.out + cap.err
+        for param in ("alpha", "mode", "manifold", "backend", "filtering"):
+            assert f"\t{param} :" in text
+        pymeshlab.print_filter_parameter_list("generate_alpha_shape")  # MeshLab's still works
+        cap = capfd.readouterr()
+        assert "filtering" in cap.out + cap.err
+        with pytest.raises(pymeshlab.PyMeshLabException, match="Parameter foo not found"):
+            ms.apply_filter("generate_alphashape3d", foo=1)
+        with pytest.raises(pymeshlab.PyMeshLabException, match="Filter does not exist"):
+            ms.apply_filter("generate_alphashape3d_typo")
+    finally:
+        meshlab_filter.unregister()
+    assert (pymeshlab.filter_list, pymeshlab.search, pymeshlab.print_filter_parameter_list,
+            pymeshlab.MeshSet.__dict__["apply_filter"]) == originals
+    assert "generate_alphashape3d" not in pymeshlab.filter_list()
+
+
+@pytest.mark.parametrize("fn", [generate_alphashape3d, get_alphashape3d_measures,
+                                compute_alphashape3d_classification,
+                                get_alphashape3d_optimal_alpha])
+def test_unknown_keyword_is_pymeshlab_exception(fn):  # type: ignore[no-untyped-def]
+    ms = meshset(np.random.default_rng(3).random((40, 3)))
+    with pytest.raises(pymeshlab.PyMeshLabException, match="Parameter alfa not found"):
+        fn(ms, alfa=0.3)
+    with pytest.raises(pymeshlab.PyMeshLabException, match="by name only"):
+        fn(ms, 0.3)
+    assert ms.mesh_number() == 1
+
+
+def test_meshlab_filtering_vocabulary():  # type: ignore[no-untyped-def]
+    ms = meshset(sphere_points(300, 4))
+    ours = {m: get_alphashape3d_measures(ms, alpha=0.4, mode=m)["faces_number"]
+            for m in ("regularized", "general")}
+    for word, mode in meshlab_filter.FILTERING.items():
+        got = get_alphashape3d_measures(ms, alpha=0.4, filtering=word)
+        assert got["faces_number"] == ours[mode]
+        assert get_alphashape3d_measures(ms, alpha=0.4, filtering=word, mode=mode) == got
+    assert ours["general"] >= ours["regularized"]
+    with pytest.raises(AlphaShapeFilterError, match="disagree"):
+        generate_alphashape3d(ms, alpha=0.4, filtering="Alpha Complex", mode="regularized")
+    with pytest.raises(AlphaShapeFilterError, match="filtering must be one of"):
+        generate_alphashape3d(ms, alpha=0.4, filtering="alpha shape")
+    assert ms.mesh_number() == 1
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_vertex_is_blamed(bad):  # type: ignore[no-untyped-def]
+    pts = np.random.default_rng(6).random((30, 3))
+    pts[17, 1] = bad
+    ms = meshset(pts)
+    for fn in (generate_alphashape3d, get_alphashape3d_measures,
+               compute_alphashape3d_classification, get_alphashape3d_optimal_alpha):
+        with pytest.raises(AlphaShapeFilterError, match="vertex 17") as exc:
+            fn(ms)
+        assert "alpha must" not in str(exc.value)
+    assert ms.mesh_number() == 1

@@ -5,18 +5,21 @@ What is carried where (pymeshlab 2023.12+, built with double precision scalars):
 - vertices float64 bit-exact, faces int32 in the same order and winding;
 - face quality (``face_scalar_array``) = entry alpha; vertex quality (``vertex_scalar_array``)
   = component label: the slots MeshLab's filters and colour maps read;
-- face custom scalar attributes ``alpha``, ``em_class`` and ``component`` (float64, exact for
-  integers below 2**53); these are what :func:`from_pymeshlab` reads back;
-- vertex custom attributes (scalar ``input_index`` and ``component``; point ``input_normal``:
-  MeshLab recomputes per-vertex normals from the faces when a mesh is built, so the input
-  cloud's normals go there, float64, exact) **only on a layer of a MeshSet**
-  (:func:`to_meshset`, :func:`add_to_meshset`, ``meshlab_filter.generate_alphashape3d``), or
-  on a bare ``Mesh`` with ``to_pymeshlab(mesh, vertex_attributes=True)``. The reason:
-  pymeshlab 2025.7 kills the interpreter (segmentation fault, exit 139) in the next
-  per-vertex or per-face formula filter (``compute_scalar_by_function_per_vertex``) on any
-  ``Mesh`` that carried vertex custom attributes into ``MeshSet.add_mesh``; attached to the
-  layer after ``add_mesh`` they are safe (tested in subprocesses in
-  ``tests/test_convert.py``). A point cloud keeps its normals as its vertex normals;
+- custom attributes, face ``alpha``, ``em_class``, ``component`` and vertex ``input_index``,
+  ``component`` (scalars, float64, exact for integers below 2**53) and ``input_normal``
+  (point: MeshLab recomputes per-vertex normals from the faces when a mesh is built, so the
+  input cloud's normals go there, exact), **attached to a MeshSet layer after ``add_mesh``**
+  (:func:`to_meshset`, :func:`add_to_meshset`, ``meshlab_filter.generate_alphashape3d``);
+  these are what :func:`from_pymeshlab` reads back. A bare ``Mesh`` from
+  :func:`to_pymeshlab` has none (``custom_attributes=True`` to ask, for Python use only).
+  The reason, measured with pymeshlab 2025.7 (``tests/test_convert.py`` runs the idioms in
+  subprocesses): ``MeshSet.add_mesh(m)`` keeps referring to the custom attributes of ``m``;
+  once ``m`` is freed (``ms.add_mesh(shape.to_pymeshlab(), "x")``), the next per-vertex or
+  per-face formula filter (``compute_scalar_by_function_per_vertex``) reads freed memory and
+  kills the interpreter (segmentation fault, exit 139), with vertex and face attributes
+  alike. Attributes attached to the layer itself belong to the MeshSet and are safe. For
+  the same reason, ``ms2.add_mesh(layer)`` of a layer with custom attributes is safe only
+  while ``ms`` lives. A point cloud keeps its normals as its vertex normals;
 - vertex colours as MeshLab's 8-bit colours (rounded to the nearest 1/255); face colours
   (``color_by="component"``) as MeshLab's face colours.
 
@@ -159,7 +162,7 @@ def _release(*_: Any) -> None:
     return None
 
 
-def _build(mesh: TriangleMesh, *, cloud: bool, vertex_custom: bool) -> Any:
+def _build(mesh: TriangleMesh, *, cloud: bool, custom: bool) -> Any:
     pml = _pml()
     check_int32(mesh, "pymeshlab")
     vattr, fattr = ({}, {}) if cloud else host_attributes(mesh)
@@ -181,21 +184,24 @@ def _build(mesh: TriangleMesh, *, cloud: bool, vertex_custom: bool) -> Any:
         if fcolors is not None and not cloud and mesh.n_faces:
             kwargs["f_color_matrix"] = _meshlab_colors(fcolors)
         out = pml.Mesh(**kwargs)
-    if hasattr(out, "add_vertex_custom_scalar_attribute"):
-        for key, arr in fattr.items():
-            out.add_face_custom_scalar_attribute(arr.astype(np.float64), key)
-        if vertex_custom:
-            _add_vertex_custom(out, mesh, vattr, cloud=cloud)
-    elif vattr or fattr:
-        log.info("this pymeshlab has no custom attributes: only face quality (alpha) and "
-                 "vertex quality (component) are carried")
+    if custom:
+        _add_custom(out, mesh, cloud=cloud)
     return out
 
 
-def _add_vertex_custom(out: Any, mesh: TriangleMesh, vattr: dict[str, Any], *,
-                       cloud: bool) -> None:
+def _add_custom(out: Any, mesh: TriangleMesh, *, cloud: bool) -> None:
+    """Attach the custom attributes to ``out`` (a MeshSet layer, or a bare Mesh on request)."""
+    if not mesh.n_vertices:
+        return
+    if not hasattr(out, "add_vertex_custom_scalar_attribute"):
+        log.info("this pymeshlab has no custom attributes: only face quality (alpha) and "
+                 "vertex quality (component) are carried")
+        return
+    vattr, fattr = ({}, {}) if cloud else host_attributes(mesh)
+    for key, arr in fattr.items():
+        out.add_face_custom_scalar_attribute(np.array(arr, dtype=np.float64), key)
     for key, arr in vattr.items():
-        out.add_vertex_custom_scalar_attribute(arr.astype(np.float64), key)
+        out.add_vertex_custom_scalar_attribute(np.array(arr, dtype=np.float64), key)
     if mesh.vertex_normals is not None and not cloud:
         out.add_vertex_custom_point_attribute(
             np.ascontiguousarray(mesh.vertex_normals), _NORMAL_ATTRIBUTE)
@@ -205,38 +211,34 @@ def add_to_meshset(ms: Any, mesh: TriangleMesh, name: str, *, set_as_current: bo
                    color_by: ColorBy = None) -> Any:
     """Add ``mesh`` to the MeshSet ``ms`` as a new layer and return that layer.
 
-    The per-vertex custom attributes are attached to the layer once it is in the MeshSet:
-    pymeshlab 2025.7 crashes (segmentation fault) in per-vertex formula filters such as
-    ``compute_scalar_by_function_per_vertex`` on a mesh that carried vertex custom
-    attributes into ``MeshSet.add_mesh``. This (or :func:`to_meshset`) carries every
-    attribute; ``ms.add_mesh(to_pymeshlab(mesh))`` is safe too but carries the face
-    attributes only.
+    The custom attributes (module docstring) are attached to the layer once it is in the
+    MeshSet, the one place where pymeshlab 2025.7 keeps them safely; every attribute
+    travels. ``ms.add_mesh(to_pymeshlab(mesh), name)`` is safe too but carries only the
+    quality slots (face alpha, vertex component).
     """
     mesh = colored(mesh, color_by)
     cloud = is_point_cloud(mesh)
     previous = ms.current_mesh_id() if ms.mesh_number() else None
-    ms.add_mesh(_build(mesh, cloud=cloud, vertex_custom=False), name, set_as_current=True)
+    ms.add_mesh(_build(mesh, cloud=cloud, custom=False), name, set_as_current=True)
     layer = ms.current_mesh()
-    if hasattr(layer, "add_vertex_custom_scalar_attribute") and mesh.n_vertices:
-        vattr = {} if cloud else host_attributes(mesh)[0]
-        _add_vertex_custom(layer, mesh, vattr, cloud=cloud)
+    _add_custom(layer, mesh, cloud=cloud)
     if not set_as_current and previous is not None:
         ms.set_current_mesh(previous)
     return layer
 
 
-def to_pymeshlab(mesh: TriangleMesh, *, vertex_attributes: bool = False,
+def to_pymeshlab(mesh: TriangleMesh, *, custom_attributes: bool = False,
                  color_by: ColorBy = None) -> Any:
     """The mesh as a ``pymeshlab.Mesh`` (attributes as in the module docstring).
 
     Parameters
     ----------
     mesh : TriangleMesh
-    vertex_attributes : bool
-        Also attach the vertex custom attributes (``input_index``, ``component``,
-        ``input_normal``). Only for reading the Mesh itself: do **not** pass such a Mesh to
-        ``MeshSet.add_mesh`` (pymeshlab then crashes in formula filters); use
-        :func:`add_to_meshset` or :func:`to_meshset` to get a layer with all attributes.
+    custom_attributes : bool
+        Also attach the custom attributes (``alpha``, ``em_class``, ``component``,
+        ``input_index``, ``input_normal``). Only for reading the Mesh itself in Python: do
+        **not** pass such a Mesh to ``MeshSet.add_mesh`` (pymeshlab then crashes in formula
+        filters once the Mesh is freed); use :func:`add_to_meshset` or :func:`to_meshset`.
     color_by : {None, "component"}
         Colour vertices and faces by component.
 
@@ -254,15 +256,15 @@ def to_pymeshlab(mesh: TriangleMesh, *, vertex_attributes: bool = False,
     Notes
     -----
     ``ms.add_mesh(to_pymeshlab(mesh), "x")`` followed by any filter is safe: the default Mesh
-    has no vertex custom attributes (module docstring).
+    has no custom attributes (module docstring).
     """
     mesh = colored(mesh, color_by)
-    return _build(mesh, cloud=is_point_cloud(mesh), vertex_custom=bool(vertex_attributes))
+    return _build(mesh, cloud=is_point_cloud(mesh), custom=bool(custom_attributes))
 
 
 def cloud_to_pymeshlab(mesh: TriangleMesh, *, color_by: ColorBy = None) -> Any:
     """The vertices of ``mesh`` (normals, colours) as a pymeshlab point cloud (a Mesh)."""
-    return _build(colored(mesh, color_by), cloud=True, vertex_custom=False)
+    return _build(colored(mesh, color_by), cloud=True, custom=False)
 
 
 def to_meshset(mesh: TriangleMesh, *, name: str | None = None, color_by: ColorBy = None
@@ -273,6 +275,8 @@ def to_meshset(mesh: TriangleMesh, *, name: str | None = None, color_by: ColorBy
     ----------
     name : str, optional
         Layer name; default ``"alpha shape"`` (with the alpha when the mesh has one).
+    color_by : {None, "component"}
+        Colour vertices and faces by component.
     """
     pml = _pml()
     ms = pml.MeshSet()
