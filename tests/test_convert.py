@@ -405,3 +405,99 @@ def test_pymeshlab_custom_attributes_on_request(decorated):  # type: ignore[no-u
         back = from_object(obj)
         assert set(carried(back)) == set(ATTRIBUTES)
         _assert_same(decorated, back, color_tol=COLOR_TOL["pymeshlab"], names=tuple(ATTRIBUTES))
+
+
+# ----------------------------------------------------------------------------- the registry
+def test_adding_a_host_is_one_entry(monkeypatch):  # type: ignore[no-untyped-def]
+    """A new host = an adapter (functions) + one Host entry: the input door, convert(),
+    from_object and TriangleMesh.to() find it, and nothing else needs to change."""
+    from alphashape3d_plugins.convert import hosts
+
+    class FakeCloud:  # an object "of" a library named fakehost42
+        def __init__(self, xyz: np.ndarray) -> None:
+            self.xyz = xyz
+
+    FakeCloud.__module__ = "fakehost42.core"
+    entry = hosts.Host(
+        name="fakehost42", extra="fake", modules=("fakehost42",), types="a fakehost42 cloud",
+        to_mesh=lambda mesh, **kw: FakeCloud(np.array(mesh.vertices)),
+        to_cloud=lambda mesh, **kw: FakeCloud(np.array(mesh.vertices)),
+        from_object=lambda obj: TriangleMesh(obj.xyz, np.empty((0, 3), int),
+                                             extra={"point_cloud": True}),
+        points=lambda obj: np.array(obj.xyz, dtype=np.float64))
+    monkeypatch.setitem(hosts._REGISTRY, "fakehost42", entry)
+    pts = np.random.default_rng(0).random((60, 3))
+    obj = FakeCloud(pts)
+    assert hosts.host_of(obj) is entry
+    spec = AlphaSpectrum(obj, backend="scipy")  # the input door
+    np.testing.assert_array_equal(spec.points, pts)
+    out = spec.at(spec.optimal_alpha()).mesh().to("fakehost42")
+    assert isinstance(out, FakeCloud)
+    assert from_object(convert(obj, to="fakehost42")).n_vertices == 60
+    assert "fakehost42" in str(pytest.raises(ValueError, convert, object(), to="trimesh").value)
+
+
+def test_front_ends_use_public_modules_only():  # type: ignore[no-untyped-def]
+    """Front ends never import a private core module, nor decide hosts by module name."""
+    import re
+
+    from .conftest import ROOT
+
+    for pkg in ("open3d_ext", "meshlab_filter", "alphashape3d_plugins"):
+        for path in (ROOT / pkg).rglob("*.py"):
+            text = path.read_text()
+            if pkg != "alphashape3d_plugins":
+                assert not re.search(r"from alphashape3d_plugins\._|\.convert\._", text), path
+            if path.name != "hosts.py":
+                assert 'startswith(("open3d"' not in text, path
+                assert "library_of" not in text, path
+
+
+def test_watertight_report_sees_through_host_checks(tori_spectrum):  # type: ignore[no-untyped-def]
+    """Where open3d's is_watertight() says False on a split mesh, the report (reading the
+    same open3d triangles) says watertight, with the volume equal to the shape's."""
+    o3d = pytest.importorskip("open3d")
+    del o3d
+    for alpha in (0.3, 0.5):
+        shape = tori_spectrum.at(alpha)
+        mesh = shape.mesh(manifold=True)
+        for obj in [mesh.to_open3d(), mesh.to_open3d(tensor=True), mesh]:
+            r = convert_report(obj)
+            assert r["is_watertight"] and r["is_manifold"] and r["is_winding_consistent"]
+            assert r["volume"] == pytest.approx(float(shape.volume), rel=1e-9)
+    assert convert_report(mesh)["coincident_vertices"] >= 0
+
+
+def convert_report(obj: Any) -> dict[str, Any]:
+    from alphashape3d_plugins.convert import watertight_report
+
+    return watertight_report(obj)
+
+
+def test_color_by_component_on_every_output(tori_spectrum):  # type: ignore[no-untyped-def]
+    from alphashape3d_plugins.convert import component_colors
+
+    mesh = tori_spectrum.at(0.3).mesh()
+    want_v = component_colors(mesh.vertex_component)
+    want_f = component_colors(mesh.face_component)
+    assert len(np.unique(mesh.face_component)) > 1
+    for target in TARGETS:
+        _lib(target)
+        opts = {"tensor": True} if target == "open3d.t" else {}
+        lib = "pymeshlab" if target == "meshset" else LIBRARY[target]
+        obj = (to_meshset(mesh, color_by="component") if target == "meshset"
+               else convert(mesh, to=lib, color_by="component", **opts))  # type: ignore[arg-type]
+        back = from_object(obj)
+        assert np.abs(back.vertex_colors - want_v).max() <= COLOR_TOL[target], target
+        if target == "open3d.t":
+            np.testing.assert_array_equal(obj.triangle.colors.numpy(), want_f)
+        if target == "pyvista":
+            np.testing.assert_array_equal(obj.cell_data["colors"], want_f)
+        if target in ("pymeshlab", "meshset"):
+            m = obj.current_mesh() if target == "meshset" else obj
+            assert np.abs(m.face_color_matrix()[:, :3] - want_f).max() <= COLOR_TOL[target]
+        if target == "trimesh":
+            got = obj.visual.face_colors[:, :3] / 255.0
+            assert np.abs(got - want_f).max() <= COLOR_TOL[target]
+    with pytest.raises(ValueError, match="color_by must be one of"):
+        convert(mesh, to="neutral", color_by="state")  # type: ignore[arg-type]

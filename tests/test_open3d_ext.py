@@ -408,3 +408,17 @@ def test_pipeline_example_runs(tmp_path, monkeypatch):  # type: ignore[no-untype
     mesh = o3d.io.read_triangle_mesh(str(ns["OUT_MESH"]))
     assert len(mesh.triangles) > 0 and mesh.has_vertex_normals()
     assert mesh.is_edge_manifold() and mesh.is_vertex_manifold()
+
+
+@pytest.mark.parametrize("bad", ["0.3", [True], True, [0.3, "0.4"], [[0.3]], np.nan, -1.0, 0.0])
+def test_alpha_is_validated_by_the_core(bad):  # type: ignore[no-untyped-def]
+    """open3d_ext checks alpha with the core's public check_alpha / check_alphas: no string
+    or boolean read as a number (issue 13)."""
+    pts = np.random.default_rng(0).random((60, 3))
+    shapes = AlphaShapes(_pcd(pts), backend="scipy")
+    for method in (shapes.volume, shapes.n_components):
+        with pytest.raises(ValueError, match="alpha"):
+            method(bad)
+    if np.ndim(bad) == 0:
+        with pytest.raises(ValueError, match="alpha"):
+            create_from_point_cloud_alpha_shape(_pcd(pts), bad)

@@ -24,6 +24,9 @@ points_from_object, attributes_from_object, from_object
     The input door of :class:`~alphashape3d_plugins.AlphaSpectrum` for host objects.
 host_of, REGISTRY
     Which host an object comes from; the registered adapters.
+watertight_report
+    Our own verdicts (watertight, manifold, oriented, volume) on any host mesh, where the
+    host's checks disagree (coincident vertex copies, docs/defaults.md).
 require
     The optional-import helper (re-exported from :mod:`alphashape3d_plugins.util.optional`).
 
@@ -61,7 +64,7 @@ __all__ = [
     "from_object", "convert", "points_from_object", "attributes_from_object", "require",
     "ATTRIBUTES", "Target", "REGISTRY", "Host", "host_of", "colored", "component_colors",
     "ColorBy", "cloud_to_open3d", "cloud_to_trimesh", "cloud_to_pymeshlab", "cloud_to_pyvista",
-    "points_from_open3d", "points_from_trimesh", "points_from_pymeshlab",
+    "points_from_open3d", "points_from_trimesh", "points_from_pymeshlab", "watertight_report",
 ]
 
 #: The adapters by host name: the one registry line (see the module docstring).
@@ -174,3 +177,40 @@ def convert(obj: Any, to: Target, *, color_by: ColorBy = None, **options: Any) -
     mesh = colored(from_object(obj), color_by)
     fn = host.to_cloud if is_point_cloud(mesh) else host.to_mesh
     return fn(mesh, **options)
+
+
+def watertight_report(obj: Any) -> dict[str, Any]:
+    """Our topology checks on the triangles of any supported mesh object.
+
+    Where ``manifold=True`` split a vertex into coincident copies (the solid pinches there),
+    the hosts' own checks disagree with the mesh's topology: open3d's ``is_watertight()``
+    calls the copies self-intersecting, ``trimesh.load`` and pyvista's ``clean()`` merge
+    them. This reads the object's own vertices and faces (nothing merged) and reports what
+    they are.
+
+    Returns
+    -------
+    dict
+        ``is_watertight``, ``is_manifold``, ``is_winding_consistent`` (bool),
+        ``volume`` (float: the enclosed volume, by the divergence theorem),
+        ``coincident_vertices`` (int: vertices sharing their coordinates with another one).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from alphashape3d_plugins import TriangleMesh
+    >>> tet = TriangleMesh(np.eye(4)[:, :3], [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> r = watertight_report(tet)
+    >>> r["is_watertight"], r["coincident_vertices"]
+    (True, 0)
+    """
+    mesh = from_object(obj)
+    v = np.asarray(mesh.vertices)
+    _, inverse, counts = np.unique(v, axis=0, return_inverse=True, return_counts=True)
+    return {
+        "is_watertight": bool(mesh.is_watertight),
+        "is_manifold": bool(mesh.is_manifold),
+        "is_winding_consistent": bool(mesh.is_winding_consistent),
+        "volume": float(mesh.volume),
+        "coincident_vertices": int(np.count_nonzero(counts[inverse.ravel()] > 1)),
+    }
