@@ -1,10 +1,14 @@
-"""Pictures with matplotlib, offscreen (extra ``plot``): shapes, membership, spectrum, classes.
+"""Pictures, offscreen (extra ``plot``; ``pyvista`` for 3D rendering): shapes, membership,
+spectrum, classes.
 
 Every function draws on a new :class:`matplotlib.figure.Figure` with the Agg canvas (no
 pyplot, no window, no global state), saves it when ``path`` is given and returns it.
-Meshes are drawn face by face with flat shading; beyond ``max_faces`` faces the mesh is
-decimated first (vertex clustering on a grid) and the title says how many faces were drawn,
-so a 1e6-triangle mesh takes seconds, not minutes.
+:func:`plot_shape` renders the mesh with pyvista (VTK, offscreen: a depth buffer, so the
+occlusion is right, and the full mesh) when pyvista is installed and can render
+(``engine="auto"``), and puts the image on the figure; otherwise matplotlib draws the mesh
+face by face with flat shading (its painter's algorithm can misorder overlapping faces):
+beyond ``max_faces`` faces the mesh is decimated first (vertex clustering on a grid) and
+the title says how many faces were drawn, so a 1e6-triangle mesh takes seconds, not minutes.
 """
 
 from __future__ import annotations
@@ -16,27 +20,26 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .convert import require
+from .convert import to_pyvista
+from .convert.neutral import component_colors
+from .mesh import TriangleMesh
 from .tables import INTERIOR, REGULAR, SINGULAR
+from .util.optional import installed, require
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from .mesh import TriangleMesh
     from .shape import AlphaShape, AlphaSpectrum
 
 __all__ = ["plot_shape", "plot_membership", "plot_spectrum", "plot_classes", "decimate",
-           "spectrum_curves", "spectrum_range", "component_colors", "MAX_FACES"]
+           "spectrum_curves", "spectrum_range", "component_colors", "MAX_FACES",
+           "render_pyvista", "ENGINES"]
 
 log = logging.getLogger(__name__)
 
 #: Default largest number of faces drawn; larger meshes are decimated first.
 MAX_FACES = 50_000
-_PALETTE = np.array([
-    [0.12, 0.47, 0.71], [1.00, 0.50, 0.05], [0.17, 0.63, 0.17], [0.84, 0.15, 0.16],
-    [0.58, 0.40, 0.74], [0.55, 0.34, 0.29], [0.89, 0.47, 0.76], [0.50, 0.50, 0.50],
-    [0.74, 0.74, 0.13], [0.09, 0.75, 0.81]])
-_GREY = np.array([0.6, 0.6, 0.6])
+ENGINES = ("auto", "pyvista", "matplotlib")
 _LIGHT = np.array([0.4, -0.5, 0.77])
 
 
@@ -60,14 +63,6 @@ def _save(fig: Figure, path: str | os.PathLike[str] | None, dpi: int) -> None:
 
 def _as_mesh(obj: Any, mode: str = "regularized") -> TriangleMesh:
     return obj.mesh(mode=mode) if hasattr(obj, "spectrum") else obj
-
-
-def component_colors(labels: NDArray[np.int64]) -> NDArray[np.float64]:
-    """RGB per label: a 10-colour cycle by label, grey for -1."""
-    lab = np.asarray(labels, dtype=np.int64)
-    out = _PALETTE[np.maximum(lab, 0) % len(_PALETTE)]
-    out[lab < 0] = _GREY
-    return out
 
 
 def decimate(vertices: NDArray[np.float64], faces: NDArray[np.int64], max_faces: int
@@ -163,28 +158,100 @@ def _frame(ax: Any, pts: NDArray[np.float64], elev: float, azim: float) -> None:
     ax.set_axis_off()
 
 
+def _engine(engine: str) -> str:
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    if engine == "auto":
+        return "pyvista" if installed("pyvista") else "matplotlib"
+    return engine
+
+
+def render_pyvista(mesh: TriangleMesh, *, elev: float = 30, azim: float = -60,
+                   window_size: tuple[int, int] = (660, 550)) -> NDArray[np.uint8]:
+    """The mesh rendered offscreen by pyvista (VTK), coloured by face component.
+
+    Returns
+    -------
+    ndarray of uint8, shape (height, width, 3)
+
+    Raises
+    ------
+    ImportError
+        pyvista is not installed.
+    RuntimeError
+        VTK cannot render here (no offscreen OpenGL).
+    """
+    pv = require("pyvista", extra="pyvista")
+    poly = to_pyvista(mesh, color_by="component")
+    plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
+    try:
+        plotter.set_background("white")
+        if mesh.n_faces:
+            plotter.add_mesh(poly, scalars=np.asarray(poly.cell_data["colors"]),
+                             preference="cell", rgb=True, lighting=True, smooth_shading=False)
+            centre = np.asarray(poly.center)
+            radius = max(float(np.ptp(np.asarray(mesh.vertices), axis=0).max()), 1e-12)
+            plotter.camera.focal_point = centre
+            plotter.camera.position = centre + 3.0 * radius * _view_vector(elev, azim)
+            plotter.camera.up = (0.0, 0.0, 1.0)
+            plotter.reset_camera()
+        img = plotter.screenshot(return_img=True)
+    except Exception as exc:  # noqa: BLE001  VTK/OpenGL failures have many types
+        raise RuntimeError(f"pyvista could not render offscreen ({exc})") from exc
+    finally:
+        plotter.close()
+    return np.asarray(img, dtype=np.uint8)[..., :3]
+
+
 def plot_shape(shape: AlphaShape | TriangleMesh, path: str | os.PathLike[str] | None = None,
-               *, mode: str = "regularized", max_faces: int = MAX_FACES, elev: float = 30,
+               *, mode: str = "regularized", max_faces: int | None = None, elev: float = 30,
                azim: float = -60, title: str | None = None, dpi: int = 110,
-               figsize: tuple[float, float] = (6, 5)) -> Figure:
+               figsize: tuple[float, float] = (6, 5), engine: str = "auto") -> Figure:
     """The boundary of an alpha shape, coloured by component (a PNG when ``path`` is given).
 
     Parameters
     ----------
     shape : AlphaShape or TriangleMesh
         An AlphaShape is meshed with ``mode`` (manifold repair on).
-    max_faces : int
-        Draw at most this many faces (front faces first, then vertex clustering).
+    max_faces : int, optional
+        Draw at most this many faces (decimated by vertex clustering beyond). Default: all
+        faces with pyvista, :data:`MAX_FACES` with matplotlib.
+    engine : {"auto", "pyvista", "matplotlib"}
+        ``"auto"``: pyvista offscreen when it is installed and can render, else matplotlib.
     """
     mesh = _as_mesh(shape, mode)
-    fig = _figure(figsize)
-    ax = fig.add_subplot(projection="3d")
-    drawn, total, decimated = _draw_mesh(ax, mesh, max_faces=max_faces, elev=elev, azim=azim)
-    pts = np.asarray(mesh.vertices) if len(mesh.vertices) else np.zeros((1, 3))
-    _frame(ax, pts, elev, azim)
+    used = _engine(engine)
     labels = np.asarray(mesh.face_component)
     n_comp = len(np.unique(labels[labels >= 0]))
     head = title or (f"alpha {mesh.alpha:g}" if mesh.alpha is not None else "mesh")
+    total = mesh.n_faces
+    fig = _figure(figsize)
+    image = None
+    if used == "pyvista":
+        drawn, decimated = total, False
+        pic = mesh
+        if max_faces is not None and total > max_faces:
+            v, f, kept = decimate(mesh.vertices, mesh.faces, max_faces)
+            pic = TriangleMesh(v, f, face_component=labels[kept])
+            drawn, decimated = len(f), True
+        try:
+            image = render_pyvista(pic, elev=elev, azim=azim,
+                                   window_size=(int(figsize[0] * dpi), int(figsize[1] * dpi)))
+        except RuntimeError as exc:
+            if engine == "pyvista":
+                raise
+            log.warning("%s; drawing with matplotlib instead", exc)
+    if image is not None:
+        ax = fig.add_subplot()
+        ax.imshow(image)
+        ax.set_axis_off()
+    else:
+        ax = fig.add_subplot(projection="3d")
+        drawn, total, decimated = _draw_mesh(
+            ax, mesh, max_faces=MAX_FACES if max_faces is None else max_faces, elev=elev,
+            azim=azim)
+        pts = np.asarray(mesh.vertices) if len(mesh.vertices) else np.zeros((1, 3))
+        _frame(ax, pts, elev, azim)
     note = f"{total} faces"
     if decimated:
         note += f", decimated to {drawn} for the picture"
