@@ -45,6 +45,7 @@ _LIGHT = np.array([0.4, -0.5, 0.77])
 
 def _figure(figsize: tuple[float, float]) -> Figure:
     require("matplotlib", extra="plot")
+    # matplotlib is imported on use (a host library): the core must import without it
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

@@ -8,6 +8,7 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
 
 from alphashape3d_plugins import AlphaShape, AlphaSpectrum, check_alpha, check_alphas
 from alphashape3d_plugins.convert import (
@@ -119,8 +120,6 @@ class AlphaShapes:
                 raise ValueError(f"pt_map must give a row of pcd (0..{len(cloud) - 1}) for each "
                                  f"of the {len(verts)} tetra_mesh vertices, got {len(ids)} rows")
             return ids
-        from scipy.spatial import cKDTree
-
         dist, ids = cKDTree(cloud).query(verts)
         if len(dist) and dist.max() > 0:
             raise ValueError("tetra_mesh has vertices that are not points of pcd; pass pt_map")

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..mesh import TriangleMesh
+from ..tables import INTERIOR
 from ..util.optional import require
 from .hosts import Host
 from .neutral import ColorBy, colored, face_colors, host_attributes, make_mesh
@@ -149,8 +150,6 @@ def to_pyvista_grid(shape: Any) -> Any:
         volume (``grid.volume``) is ``shape.volume``.
     """
     pv = _pv()
-    from ..tables import INTERIOR
-
     tets = shape.tetrahedra
     keep = np.asarray(tets.state) == INTERIOR
     cells = np.asarray(tets.vertices)[keep]
