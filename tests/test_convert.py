@@ -501,3 +501,25 @@ def test_color_by_component_on_every_output(tori_spectrum):  # type: ignore[no-u
             assert np.abs(got - want_f).max() <= COLOR_TOL[target]
     with pytest.raises(ValueError, match="color_by must be one of"):
         convert(mesh, to="neutral", color_by="state")  # type: ignore[arg-type]
+
+
+def test_trimesh_keeps_our_verdict_and_says_when_it_no_longer_holds(tori_spectrum, tmp_path):  # type: ignore[no-untyped-def]
+    """Issue 16.4: trimesh merges the copies manifold=True made (process=True, trimesh.load's
+    default); process=False keeps the mesh; the shipped metadata tells the two apart."""
+    tm_lib = pytest.importorskip("trimesh")
+    from alphashape3d_plugins.convert import watertight_report
+    from alphashape3d_plugins.convert.trimesh import agrees_with_metadata
+
+    mesh = tori_spectrum.at(0.3).mesh(manifold=True)
+    assert watertight_report(mesh)["coincident_vertices"] > 0  # the solid pinches here
+    tm = to_trimesh(mesh)
+    assert tm.metadata["alphashape3d"]["is_watertight"] and tm.is_watertight
+    assert agrees_with_metadata(tm) is True
+    merged = tm_lib.Trimesh(tm.vertices, tm.faces, metadata=dict(tm.metadata))  # process=True
+    assert len(merged.vertices) < mesh.n_vertices
+    assert agrees_with_metadata(merged) is False
+    path = tmp_path / "shape.ply"
+    tm.export(path)
+    kept = tm_lib.load(path, process=False)
+    assert len(kept.vertices) == mesh.n_vertices and kept.is_watertight
+    assert agrees_with_metadata(tm_lib.Trimesh(np.eye(3), [[0, 1, 2]])) is None
