@@ -29,12 +29,12 @@ from alphashape3d_plugins.convert.neutral import ATTRIBUTES, carried
 #: Colour precision of each target: exact floats, or 8 bits rounded to the nearest level.
 COLOR_TOL = {"open3d": 0.0, "open3d.t": 0.0, "trimesh": 0.5 / 255 + 1e-12,
              "pymeshlab": 0.5 / 255 + 1e-12, "meshset": 0.5 / 255 + 1e-12, "pyvista": 0.0}
-_FACE = ("face_alpha", "face_class", "face_component")
-#: The named E-M attributes each target stores. A bare pymeshlab Mesh carries the face ones
-#: only: vertex custom attributes crash pymeshlab once the Mesh is added to a MeshSet.
+#: The named E-M attributes each target stores. A bare pymeshlab Mesh carries none (only
+#: the quality slots): custom attributes on a Mesh given to add_mesh crash pymeshlab once the
+#: Mesh is freed (test_pymeshlab_idioms_do_not_crash); a MeshSet layer carries them all.
 NAMED = {"open3d": (), "open3d.t": tuple(ATTRIBUTES), "trimesh": tuple(ATTRIBUTES),
-         "pymeshlab": _FACE, "meshset": tuple(ATTRIBUTES), "pyvista": tuple(ATTRIBUTES)}
-#: Targets that keep the input's vertex normals (MeshLab recomputes them on a bare Mesh).
+         "pymeshlab": (), "meshset": tuple(ATTRIBUTES), "pyvista": tuple(ATTRIBUTES)}
+#: Targets that keep the input's vertex normals (MeshLab recomputes them from the faces).
 NORMALS = {"open3d": True, "open3d.t": True, "trimesh": True, "pymeshlab": False,
            "meshset": True, "pyvista": True}
 TARGETS = list(COLOR_TOL)
@@ -135,6 +135,10 @@ def test_meshlab_quality_slots(decorated):  # type: ignore[no-untyped-def]
     np.testing.assert_array_equal(m.vertex_scalar_array(), decorated.vertex_component)
     np.testing.assert_array_equal(m.vertex_custom_scalar_attribute_array("input_index"),
                                   decorated.vertex_ids)
+    bare = to_pymeshlab(decorated)  # only the quality slots, no custom attributes
+    np.testing.assert_array_equal(bare.face_scalar_array(), decorated.face_alpha)
+    with pytest.raises(Exception, match="alpha"):
+        bare.face_custom_scalar_attribute_array("alpha")
 
 
 def test_foreign_mesh_gains_no_attributes():  # type: ignore[no-untyped-def]
@@ -332,3 +336,190 @@ def test_require_messages(tmp_path, monkeypatch):  # type: ignore[no-untyped-def
     assert 'pip install "alphashape3d-plugins[open3d]"' in str(info.value)
     assert isinstance(info.value.__cause__, OSError)
     sys.modules.pop("broken_lib_42", None)
+
+
+# ----------------------------------------------------------------------------- pymeshlab idioms
+_PML_IDIOMS = """
+import os, sys, numpy as np, pymeshlab
+from alphashape3d_plugins import AlphaSpectrum
+from alphashape3d_plugins.convert import add_to_meshset
+import meshlab_filter
+rng = np.random.default_rng(int(sys.argv[2]))
+pts = rng.random((300, 3))
+shape = AlphaSpectrum(pts, backend="scipy").at(0.35)
+ms = pymeshlab.MeshSet()
+how = sys.argv[1]
+if how == "add_mesh":            # the idiom of issue 13: a bare Mesh into a MeshSet
+    ms.add_mesh(shape.to_pymeshlab(), "x")
+elif how == "add_mesh_colored":
+    ms.add_mesh(shape.to_pymeshlab(color_by="component"), "x")
+elif how == "add_to_meshset":
+    add_to_meshset(ms, shape.mesh(), "x")
+elif how == "to_meshset":
+    ms = shape.to_meshset()
+elif how == "filter":
+    ms.add_mesh(pymeshlab.Mesh(pts), "cloud")
+    meshlab_filter.generate_alphashape3d(ms, alpha=0.35)
+n = ms.current_mesh().face_number()
+ms.compute_scalar_by_function_per_vertex(q="x")
+ms.compute_scalar_by_function_per_face(q="x0 + y1")
+ms.compute_selection_by_condition_per_vertex(condselect="q > 0.5")
+ms.compute_color_by_function_per_vertex(x="255*x", y="0", z="0")
+path = os.path.join(sys.argv[3], "layer.ply")
+ms.save_current_mesh(path)
+ms.load_new_mesh(path)
+assert ms.current_mesh().face_number() == n > 0
+ms2 = pymeshlab.MeshSet()
+ms2.add_mesh(ms.current_mesh(), "copy")     # a reloaded layer into another MeshSet
+ms2.compute_scalar_by_function_per_vertex(q="y")
+print("ok", n)
+"""
+
+
+@pytest.mark.parametrize("how", ["add_mesh", "add_mesh_colored", "add_to_meshset",
+                                 "to_meshset", "filter"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_pymeshlab_idioms_do_not_crash(how, seed, tmp_path):  # type: ignore[no-untyped-def]
+    """Issue 13: what a pymeshlab user does next (per-vertex and per-face formula filters,
+    colour, save, reload, copy to another MeshSet) on each way our mesh enters a MeshSet. In a
+    subprocess, so that a segmentation fault (exit -11 / 139) fails this test instead of
+    killing pytest."""
+    pytest.importorskip("pymeshlab")
+    import os
+    import subprocess
+
+    from .conftest import ROOT
+
+    r = subprocess.run([sys.executable, "-c", _PML_IDIOMS, how, str(seed), str(tmp_path)],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
+    assert r.returncode == 0, f"exit {r.returncode}: {r.stderr[-2000:]}"
+    assert r.stdout.startswith("ok")
+
+
+def test_pymeshlab_custom_attributes_on_request(decorated):  # type: ignore[no-untyped-def]
+    """Opt-in on a bare Mesh (for Python use only, see the module): every attribute is read
+    back exactly, as from a MeshSet layer."""
+    pytest.importorskip("pymeshlab")
+    for obj in (to_pymeshlab(decorated, custom_attributes=True), to_meshset(decorated)):
+        back = from_object(obj)
+        assert set(carried(back)) == set(ATTRIBUTES)
+        _assert_same(decorated, back, color_tol=COLOR_TOL["pymeshlab"], names=tuple(ATTRIBUTES))
+
+
+# ----------------------------------------------------------------------------- the registry
+def test_adding_a_host_is_one_entry(monkeypatch):  # type: ignore[no-untyped-def]
+    """A new host = an adapter (functions) + one Host entry: the input door, convert(),
+    from_object and TriangleMesh.to() find it, and nothing else needs to change."""
+    from alphashape3d_plugins.convert import hosts
+
+    class FakeCloud:  # an object "of" a library named fakehost42
+        def __init__(self, xyz: np.ndarray) -> None:
+            self.xyz = xyz
+
+    FakeCloud.__module__ = "fakehost42.core"
+    entry = hosts.Host(
+        name="fakehost42", extra="fake", modules=("fakehost42",), types="a fakehost42 cloud",
+        to_mesh=lambda mesh, **kw: FakeCloud(np.array(mesh.vertices)),
+        to_cloud=lambda mesh, **kw: FakeCloud(np.array(mesh.vertices)),
+        from_object=lambda obj: TriangleMesh(obj.xyz, np.empty((0, 3), int),
+                                             extra={"point_cloud": True}),
+        points=lambda obj: np.array(obj.xyz, dtype=np.float64))
+    monkeypatch.setitem(hosts._REGISTRY, "fakehost42", entry)
+    pts = np.random.default_rng(0).random((60, 3))
+    obj = FakeCloud(pts)
+    assert hosts.host_of(obj) is entry
+    spec = AlphaSpectrum(obj, backend="scipy")  # the input door
+    np.testing.assert_array_equal(spec.points, pts)
+    out = spec.at(spec.optimal_alpha()).mesh().to("fakehost42")
+    assert isinstance(out, FakeCloud)
+    assert from_object(convert(obj, to="fakehost42")).n_vertices == 60
+    assert "fakehost42" in str(pytest.raises(ValueError, convert, object(), to="trimesh").value)
+
+
+def test_front_ends_use_public_modules_only():  # type: ignore[no-untyped-def]
+    """Front ends never import a private core module, nor decide hosts by module name."""
+    import re
+
+    from .conftest import ROOT
+
+    for pkg in ("open3d_ext", "meshlab_filter", "alphashape3d_plugins"):
+        for path in (ROOT / pkg).rglob("*.py"):
+            text = path.read_text()
+            if pkg != "alphashape3d_plugins":
+                assert not re.search(r"from alphashape3d_plugins\._|\.convert\._", text), path
+            if path.name != "hosts.py":
+                assert 'startswith(("open3d"' not in text, path
+                assert "library_of" not in text, path
+
+
+def test_watertight_report_sees_through_host_checks(tori_spectrum):  # type: ignore[no-untyped-def]
+    """Where open3d's is_watertight() says False on a split mesh, the report (reading the
+    same open3d triangles) says watertight, with the volume equal to the shape's."""
+    o3d = pytest.importorskip("open3d")
+    del o3d
+    for alpha in (0.3, 0.5):
+        shape = tori_spectrum.at(alpha)
+        mesh = shape.mesh(manifold=True)
+        for obj in [mesh.to_open3d(), mesh.to_open3d(tensor=True), mesh]:
+            r = convert_report(obj)
+            assert r["is_watertight"] and r["is_manifold"] and r["is_winding_consistent"]
+            assert r["volume"] == pytest.approx(float(shape.volume), rel=1e-9)
+    assert convert_report(mesh)["coincident_vertices"] >= 0
+
+
+def convert_report(obj: Any) -> dict[str, Any]:
+    from alphashape3d_plugins.convert import watertight_report
+
+    return watertight_report(obj)
+
+
+def test_color_by_component_on_every_output(tori_spectrum):  # type: ignore[no-untyped-def]
+    from alphashape3d_plugins.convert import component_colors
+
+    mesh = tori_spectrum.at(0.3).mesh()
+    want_v = component_colors(mesh.vertex_component)
+    want_f = component_colors(mesh.face_component)
+    assert len(np.unique(mesh.face_component)) > 1
+    for target in TARGETS:
+        _lib(target)
+        opts = {"tensor": True} if target == "open3d.t" else {}
+        lib = "pymeshlab" if target == "meshset" else LIBRARY[target]
+        obj = (to_meshset(mesh, color_by="component") if target == "meshset"
+               else convert(mesh, to=lib, color_by="component", **opts))  # type: ignore[arg-type]
+        back = from_object(obj)
+        assert np.abs(back.vertex_colors - want_v).max() <= COLOR_TOL[target], target
+        if target == "open3d.t":
+            np.testing.assert_array_equal(obj.triangle.colors.numpy(), want_f)
+        if target == "pyvista":
+            np.testing.assert_array_equal(obj.cell_data["colors"], want_f)
+        if target in ("pymeshlab", "meshset"):
+            m = obj.current_mesh() if target == "meshset" else obj
+            assert np.abs(m.face_color_matrix()[:, :3] - want_f).max() <= COLOR_TOL[target]
+        if target == "trimesh":
+            got = obj.visual.face_colors[:, :3] / 255.0
+            assert np.abs(got - want_f).max() <= COLOR_TOL[target]
+    with pytest.raises(ValueError, match="color_by must be one of"):
+        convert(mesh, to="neutral", color_by="state")  # type: ignore[arg-type]
+
+
+def test_trimesh_keeps_our_verdict_and_says_when_it_no_longer_holds(tori_spectrum, tmp_path):  # type: ignore[no-untyped-def]
+    """Issue 16.4: trimesh merges the copies manifold=True made (process=True, trimesh.load's
+    default); process=False keeps the mesh; the shipped metadata tells the two apart."""
+    tm_lib = pytest.importorskip("trimesh")
+    from alphashape3d_plugins.convert import watertight_report
+    from alphashape3d_plugins.convert.trimesh import agrees_with_metadata
+
+    mesh = tori_spectrum.at(0.3).mesh(manifold=True)
+    assert watertight_report(mesh)["coincident_vertices"] > 0  # the solid pinches here
+    tm = to_trimesh(mesh)
+    assert tm.metadata["alphashape3d"]["is_watertight"] and tm.is_watertight
+    assert agrees_with_metadata(tm) is True
+    merged = tm_lib.Trimesh(tm.vertices, tm.faces, metadata=dict(tm.metadata))  # process=True
+    assert len(merged.vertices) < mesh.n_vertices
+    assert agrees_with_metadata(merged) is False
+    path = tmp_path / "shape.ply"
+    tm.export(path)
+    kept = tm_lib.load(path, process=False)
+    assert len(kept.vertices) == mesh.n_vertices and kept.is_watertight
+    assert agrees_with_metadata(tm_lib.Trimesh(np.eye(3), [[0, 1, 2]])) is None
