@@ -20,16 +20,19 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .choose import spectrum_curves, spectrum_range
 from .convert import to_pyvista
 from .convert.neutral import component_colors
 from .mesh import TriangleMesh
 from .tables import INTERIOR, REGULAR, SINGULAR
+from .util.files import atomic_write
 from .util.optional import installed, require
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from .shape import AlphaShape, AlphaSpectrum
+    from .shape import AlphaShape
+    from .spectrum import AlphaSpectrum
 
 __all__ = ["plot_shape", "plot_membership", "plot_spectrum", "plot_classes", "decimate",
            "spectrum_curves", "spectrum_range", "component_colors", "MAX_FACES",
@@ -56,9 +59,7 @@ def _figure(figsize: tuple[float, float]) -> Figure:
 
 def _save(fig: Figure, path: str | os.PathLike[str] | None, dpi: int) -> None:
     if path is not None:
-        from .io import _atomic
-
-        with _atomic(path, "wb") as fh:
+        with atomic_write(path, "wb") as fh:
             fig.savefig(fh, format="png", dpi=dpi)
 
 
@@ -288,40 +289,6 @@ def plot_membership(shapes: list[AlphaShape], queries: NDArray[np.float64],
         fig.suptitle(title, fontsize=10)
     _save(fig, path, dpi)
     return fig
-
-
-def spectrum_range(spectrum: AlphaSpectrum) -> tuple[float, float]:
-    """The alphas where the shape changes most: from where 1% of the Delaunay edges are in
-    the complex to 1.5 times the alpha at which the shape holds 99% of the hull's volume."""
-    edges = np.asarray(spectrum.edges.low)
-    edges = edges[np.isfinite(edges) & (edges > 0)]
-    rho = np.asarray(spectrum.tetrahedra.rho)
-    vol = np.asarray(spectrum.tetra_volumes)
-    order = np.argsort(rho)
-    cum = np.cumsum(vol[order])
-    at = min(int(np.searchsorted(cum, 0.99 * cum[-1])), len(order) - 1)
-    hi = float(rho[order[at]]) * 1.5
-    lo = float(np.quantile(edges, 0.01)) if len(edges) else hi / 1000
-    return min(lo, hi / 10), hi
-
-
-def spectrum_curves(spectrum: AlphaSpectrum, *, samples: int = 200,
-                    alphas: Any = None) -> dict[str, NDArray[Any]]:
-    """Volume, number of components and Betti numbers on a log-spaced alpha grid.
-
-    The grid spans :func:`spectrum_range`, plus the given ``alphas``.
-
-    Returns
-    -------
-    dict
-        ``alpha`` (k,), ``volume`` (k,), ``n_components`` (k,), ``betti`` (k, 3).
-    """
-    lo, hi = spectrum_range(spectrum)
-    grid = np.geomspace(lo, hi, samples)
-    if alphas is not None:
-        grid = np.union1d(grid, np.asarray(alphas, dtype=np.float64))
-    return {"alpha": grid, "volume": spectrum.volume(grid),
-            "n_components": spectrum.n_components(grid), "betti": spectrum.betti(grid)}
 
 
 def plot_spectrum(spectrum: AlphaSpectrum, path: str | os.PathLike[str] | None = None, *,

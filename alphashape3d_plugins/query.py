@@ -18,7 +18,8 @@ from .measures import vertex_entry
 from .tables import State
 
 if TYPE_CHECKING:
-    from .shape import AlphaShape, AlphaSpectrum
+    from .shape import AlphaShape
+    from .spectrum import AlphaSpectrum
 
 __all__ = ["locate", "contains"]
 

@@ -15,6 +15,7 @@ from hypothesis.extra.numpy import arrays
 from alphashape3d_plugins import AlphaSpectrum, TriangleMesh
 from alphashape3d_plugins import io as aio
 from alphashape3d_plugins.io import FileFormatError, read_points, write_mesh, write_points
+from alphashape3d_plugins.util.files import atomic_write
 
 
 @pytest.fixture(scope="module")
@@ -318,7 +319,7 @@ def test_missing_file_and_folder(tmp_path: Path) -> None:
 def test_failed_write_leaves_nothing_behind(tmp_path: Path) -> None:
     target = tmp_path / "out.ply"
     target.write_bytes(b"old")
-    with pytest.raises(RuntimeError), aio._atomic(target, "wb") as fh:
+    with pytest.raises(RuntimeError), atomic_write(target, "wb") as fh:
         fh.write(b"partial")
         raise RuntimeError("disk full")
     assert target.read_bytes() == b"old"

@@ -67,10 +67,6 @@ WRITE_FORMATS: tuple[str, ...] = ()
 #: Extensions :func:`write_points` understands.
 POINT_WRITE_FORMATS: tuple[str, ...] = ()
 
-# Kept for modules written against the old single-file io (plot.py); new code uses
-# alphashape3d_plugins.util.files.atomic_write.
-_atomic = atomic_write
-_format_rows = format_rows
 
 
 def register(fmt: FileFormat) -> None:
