@@ -7,7 +7,10 @@
 // (one zero), an EDGE (two zeros) or a VERTEX (three); OUTSIDE_CONVEX_HULL when the walk
 // leaves through a hull face.  On a Delaunay triangulation the walk always terminates
 // (Edelsbrunner 1990, acyclicity of the in-front relation); on other tables a step limit
-// falls back to a scan of all cells, so an answer is always given.
+// falls back to a scan of all cells, so an answer is always given.  Cells of zero volume
+// (qhull's flat cells; never in CGAL's tables) contribute no point of their own: the solid is
+// the closed union of the INTERIOR cells of positive volume; a walk that meets a flat cell
+// where it would decide from it goes to the scan.
 //
 // Membership (`contains`): the solid is the closed union of the INTERIOR cells, so a query is
 // inside iff some cell incident to its located simplex is INTERIOR: the cell; the two cells of
@@ -107,13 +110,25 @@ class Locator {
           break;
         }
       }
+      if (exit_face < 0 && entered >= 0) {
+        // The face we came through was skipped as "strictly beyond"; that holds when the
+        // previous cell was positively oriented, not after a flat cell of qhull's tables.
+        // Test it once here, so that the decision rests on four computed signs.
+        Point r[4] = {p[0], p[1], p[2], p[3]};
+        r[entered] = q;
+        sign[entered] = int(CGAL::orientation(r[0], r[1], r[2], r[3]));
+        if (sign[entered] < 0) exit_face = entered;
+      }
       if (exit_face < 0) {
         const int zeros = (sign[0] == 0) + (sign[1] == 0) + (sign[2] == 0) + (sign[3] == 0);
-        if (zeros == 4) break;  // a flat cell: let the scan decide
+        if (zeros == 4) break;  // in the plane of a flat cell: let the scan decide
         return classify(c, sign, zeros);
       }
       const std::int64_t nb = std::int64_t(t_.TN[4 * c + exit_face]);
-      if (nb == -1) return loc;  // beyond a hull face: outside the (convex) hull
+      if (nb == -1) {  // beyond a hull face: outside the (convex) hull ...
+        if (CGAL::orientation(p[0], p[1], p[2], p[3]) == CGAL::POSITIVE) return loc;
+        break;  // ... unless the cell is flat (qhull's tables): its faces bound nothing
+      }
       if (nb < 0 || nb >= t_.T) bad("tetra_neighbors", c);
       entered = find(t_.TN + 4 * nb, c);
       if (entered < 0) bad("tetra_neighbors", c);
