@@ -370,3 +370,82 @@ def test_committed_stub_is_the_generated_one(tmp_path) -> None:  # type: ignore[
     committed = Path(__file__).resolve().parents[1] / "alphashape3d_plugins" / "_kernel.pyi"
     assert out.read_text() == committed.read_text(), (
         "the kernel's API changed: copy build/<dir>/_kernel.pyi to alphashape3d_plugins/")
+
+
+# ------------------------------------------------------------------ far coordinates (issue 13)
+@pytest.mark.parametrize("offset", [1e6, 1e9, 1e12])
+def test_translated_cloud_same_radii(offset: float) -> None:
+    """Radii and attached tests are local: the cloud at +offset gets the tables of the same
+    cloud at the origin. (P + offset) - offset is exact, so the two clouds are translates of
+    each other exactly and every radius must agree to a few ulps of the local scale."""
+    rng = np.random.default_rng(7)
+    far = np.ascontiguousarray(rng.random((2000, 3)) + offset)
+    near = np.ascontiguousarray(far - offset)  # exact (Sterbenz)
+    a, b = _kernel.spectrum(far), _kernel.spectrum(near)
+    for key, kind in [("tetra_vertices", "tetra"), ("triangle_vertices", "triangle"),
+                      ("edge_vertices", "edge")]:
+        rows = match(a[key], b[key])
+        assert (rows >= 0).all() and len(a[key]) == len(b[key])
+        for col in ([f"{kind}_rho"] if kind == "tetra" else
+                    [f"{kind}_rho", f"{kind}_mu", f"{kind}_Mu"]):
+            np.testing.assert_allclose(a[col][rows], b[col], rtol=1e-13, atol=0)
+        if kind != "tetra":
+            np.testing.assert_array_equal(a[f"{kind}_attached"][rows], b[f"{kind}_attached"])
+
+
+def test_unit_cloud_plus_far_point() -> None:
+    """A point at 1e12 leaves the small cells (and so the volume at a small alpha) as they are
+    without it, to rounding."""
+    rng = np.random.default_rng(8)
+    unit = rng.random((400, 3))
+    alone = _kernel.spectrum(np.ascontiguousarray(unit))
+    withfar = _kernel.spectrum(np.ascontiguousarray(np.r_[unit, [[1e12, 1e12, 1e12]]]))
+
+    def volume(t: dict, pts: np.ndarray, alpha: float) -> float:
+        c = pts[t["tetra_vertices"][t["tetra_rho"] < alpha]]
+        u, v, w = c[:, 1] - c[:, 0], c[:, 2] - c[:, 0], c[:, 3] - c[:, 0]
+        return float(np.abs(np.einsum("ij,ij->i", u, np.cross(v, w))).sum() / 6)
+
+    far = np.r_[unit, [[1e12, 1e12, 1e12]]]
+    for alpha in [0.1, 0.2, 0.4]:
+        v0, v1 = volume(alone, unit, alpha), volume(withfar, far, alpha)
+        assert v0 > 0
+        assert abs(v1 - v0) <= 1e-13 * v0
+
+
+def test_sphere_matches_gudhi_exact_on_raw_points() -> None:
+    """300 normalised Gaussian points on the unit sphere (seed 0): gudhi's exact alpha complex
+    and the kernel on the raw points give the same 887 tetrahedra and filtration values."""
+    gudhi = pytest.importorskip("gudhi")
+    g = np.random.default_rng(0).normal(size=(300, 3))
+    s = np.ascontiguousarray(g / np.linalg.norm(g, axis=1)[:, None])
+    t = _kernel.spectrum(s)
+    assert len(t["tetra_vertices"]) == 887
+    st = gudhi.AlphaComplex(points=s, precision="exact").create_simplex_tree()
+    tets = [(sx, f) for sx, f in st.get_simplices() if len(sx) == 4]
+    theirs = np.array([sx for sx, _ in tets])
+    rows = match(t["tetra_vertices"], theirs)
+    assert (rows >= 0).all() and len(theirs) == 887
+    np.testing.assert_allclose(t["tetra_rho"][rows] ** 2, [f for _, f in tets], rtol=1e-12)
+
+
+def test_ctrl_c_interrupts_the_insertion() -> None:
+    """SIGINT during a long insertion raises KeyboardInterrupt in the Python API promptly (the
+    kernel checks signals about every 0.2 s; here it must stop long before it would finish)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os, signal, threading, time, numpy as np\n"
+        "from alphashape3d_plugins import _kernel\n"
+        "p = np.random.default_rng(0).random((600_000, 3))\n"
+        "threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()\n"
+        "t0 = time.perf_counter()\n"
+        "try:\n"
+        "    _kernel.spectrum(p, parallel=False)\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', time.perf_counter() - t0)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.stdout.startswith("interrupted"), (out.stdout, out.stderr)

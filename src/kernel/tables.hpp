@@ -164,6 +164,7 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
   input.reserve(std::size_t(n));
   for (std::int64_t i = 0; i < n; ++i) input.emplace_back(pt(P + 3 * i), i);
 
+  checkpoint();
   PhaseTimer tm = out.timer(kTriangulation);
   DT dt;
   double last_check = now();
@@ -209,6 +210,7 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
       CGAL::spatial_sort<CGAL::Sequential_tag>(order.begin(), order.end(),
                                                Traits(CGAL::make_property_map(pts), K()));
     }
+    checkpoint();  // the sort takes ~0.3 s per million points
     typename DT::Vertex_handle hint;
     for (std::size_t k = 0; k < order.size(); ++k) {
       const auto& pr = input[order[k]];
