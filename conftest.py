@@ -31,7 +31,14 @@ def _missing(item: DoctestItem) -> list[str]:
     top = item.dtest.name.split(".")[0]
     if top in OPTIONAL:
         needed.add(OPTIONAL[top])
-    return sorted(m for m in needed if importlib.util.find_spec(m) is None)
+    return sorted(m for m in needed if not _installed(m))
+
+
+def _installed(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # an import hook refusing it counts as not installed
+        return False
 
 
 @pytest.fixture(autouse=True)

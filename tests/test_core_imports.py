@@ -71,3 +71,30 @@ def test_core_imports_without_optional_libraries() -> None:
                          env=env, cwd=ROOT, timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip().endswith("OK")
+
+
+DOCTESTS = textwrap.dedent(r'''
+    import sys
+
+    class Block:
+        def find_spec(self, name, path=None, target=None):
+            if name.split(".")[0] in ("open3d", "pymeshlab", "trimesh", "pyvista"):
+                raise ImportError(f"{name} blocked by the test", name=name)
+            return None
+
+    sys.meta_path.insert(0, Block())
+    import pytest
+
+    sys.exit(pytest.main(["-q", "-p", "no:cacheprovider", "alphashape3d_plugins", "open3d_ext",
+                          "meshlab_filter"]))
+''')
+
+
+def test_doctests_collect_and_pass_without_optional_libraries() -> None:
+    """``make test`` runs the packages' doctests; without the hosts they skip, never error."""
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", MPLBACKEND="Agg")
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
+    res = subprocess.run([sys.executable, "-c", DOCTESTS], capture_output=True, text=True,
+                         env=env, cwd=ROOT, timeout=600)
+    assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-2000:]
+    assert " passed" in res.stdout and "error" not in res.stdout.lower(), res.stdout[-2000:]
