@@ -28,7 +28,11 @@ PACKAGES = ("alphashape3d_plugins", "open3d_ext", "meshlab_filter")
 
 
 def _build(out: Path, *args: str, timeout: float = 900) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "build", "--no-isolation", "--outdir",
+    # --skip-dependency-check: our interpreter has the build requirements (the dev extra);
+    # scikit-build-core's probe of the cmake version can time out on a loaded machine and
+    # would then ask for the PyPI cmake.
+    return subprocess.run([sys.executable, "-m", "build", "--no-isolation",
+                           "--skip-dependency-check", "--outdir",
                            str(out / "dist"), f"-Cbuild-dir={out / 'build'}", *args, str(ROOT)],
                           capture_output=True, text=True, env=subprocess_env(),
                           timeout=timeout)
