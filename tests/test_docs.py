@@ -10,7 +10,6 @@ say why). Every ``alphashape3d`` command line in a ```bash / ```console block mu
 from __future__ import annotations
 
 import importlib.util
-import os
 import re
 import shlex
 import subprocess
@@ -21,7 +20,8 @@ import pytest
 
 from alphashape3d_plugins import cli
 
-ROOT = Path(__file__).resolve().parents[1]
+from .helpers import ROOT, subprocess_env
+
 PAGES = [p for p in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))] if p.exists()]
 FENCE = re.compile(r"^```([\w-]*)[^\n]*\n(.*?)^```", re.S | re.M)
 OPTIONAL = {"open3d": "open3d", "open3d_ext": "open3d", "pymeshlab": "pymeshlab",
@@ -30,6 +30,7 @@ OPTIONAL = {"open3d": "open3d", "open3d_ext": "open3d", "pymeshlab": "pymeshlab"
 IMPORT = re.compile(r"^\s*(?:import|from)\s+([\w]+)", re.M)
 
 
+NUMPY_SCALAR = re.compile(r"np\.(?:u?int|float|complex|bool|str_)\w*\(")
 NOT_RUN = re.compile(r"<!--\s*not-run\b[^>]*-->\s*$")
 #: Pages of other issues whose fragments do not run yet: xfail, not silently skipped.
 KNOWN_BROKEN: dict[str, str] = {}
@@ -58,12 +59,15 @@ def test_python_blocks_run(page: Path, tmp_path: Path) -> None:
         pytest.skip(f"{page.name}: every block needs a missing optional library")
     script = "\n\n".join(f"# --- block {i}\n{b}" for i, b in enumerate(kept))
     (tmp_path / "page.py").write_text(script)
-    env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg", PYTHONWARNINGS="ignore")
+    env = subprocess_env(MPLBACKEND="Agg", PYTHONWARNINGS="ignore")
     res = subprocess.run([sys.executable, "page.py"], cwd=tmp_path, env=env,
                          capture_output=True, text=True, timeout=240)
     if res.returncode and page.name in KNOWN_BROKEN:
         pytest.xfail(KNOWN_BROKEN[page.name])
     assert res.returncode == 0, f"{page.name}:\n{res.stdout[-2000:]}\n{res.stderr[-4000:]}"
+    # what the page prints reads as plain numbers: (2, 2, 0), not (np.int64(2), ...)
+    scalars = NUMPY_SCALAR.findall(res.stdout)
+    assert not scalars, f"{page.name} prints numpy reprs {scalars[:5]}:\n{res.stdout[-2000:]}"
     if len(kept) < len(blocks):
         pytest.skip(f"{page.name}: ran {len(kept)} of {len(blocks)} blocks (optional "
                     "libraries missing)")
