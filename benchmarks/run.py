@@ -1,6 +1,6 @@
 """Run every benchmark (``benchmarks/bench_*.py``) once and keep its output.
 
-    python benchmarks/run.py            # small sizes (n = 1e4): a few minutes, `make bench`
+    python benchmarks/run.py            # small sizes (n = 1e4), `make bench`
     python benchmarks/run.py --full     # each script's own default sizes (long)
     python benchmarks/run.py core open3d --n 2e4
 
