@@ -78,9 +78,13 @@ def _install_and_run_demo(python: Path, target: Path, tmp: Path) -> dict:
     res = subprocess.run([str(python), "-m", "pip", "install", "-q", str(target)],
                          capture_output=True, text=True, env=env, timeout=1800)
     assert res.returncode == 0, res.stderr[-4000:]
-    probe = ("import json, alphashape3d_plugins as a, open3d_ext, meshlab_filter; "
+    # open3d_ext imports without open3d; meshlab_filter refuses to without pymeshlab, naming
+    # the extra (the hosts are not in this clean venv)
+    probe = ("import json, importlib.util, alphashape3d_plugins as a, open3d_ext\n"
+             "try:\n    import meshlab_filter\nexcept ImportError as e:\n    ml = str(e)\n"
              "print(json.dumps({'kernel': a.kernel_available(), 'version': a.__version__, "
-             "'file': a.__file__}))")
+             "'file': a.__file__, 'meshlab': ml, "
+             "'found': importlib.util.find_spec('meshlab_filter') is not None}))")
     res = subprocess.run([str(python), "-c", probe], capture_output=True, text=True, env=env,
                          cwd=tmp, timeout=300)
     assert res.returncode == 0, res.stderr[-4000:]
@@ -105,4 +109,5 @@ def test_sdist_and_wheel_install_into_clean_venvs_and_run_the_demo(tmp_path: Pat
         work = tmp_path / name
         work.mkdir()
         info = _install_and_run_demo(_clean_venv(work / "venv"), target, work)
-        assert info == {**info, "kernel": True, "version": __version__}, (name, info)
+        assert info == {**info, "kernel": True, "version": __version__, "found": True}, info
+        assert "alphashape3d-plugins[meshlab]" in info["meshlab"], info
