@@ -75,7 +75,8 @@ def test_named_fields_and_readonly(rspec):  # type: ignore[no-untyped-def]
 
 def test_ashape3d_reuses_triangulation(rref):  # type: ignore[no-untyped-def]
     a = ashape3d(rref.points, alpha=[0.3], backend="scipy")
-    b = ashape3d(a, alpha=[0.5, 0.3])
+    with pytest.warns(UserWarning, match="already been computed"):  # as R warns
+        b = ashape3d(a, alpha=[0.5, 0.3])
     assert b.spectrum is a.spectrum
     assert b.columns["triang"][-2:] == ["fc:0.3", "fc:0.5"]
     full = ashape3d(rref.points, alpha=[0.3, 0.5], backend="scipy")
