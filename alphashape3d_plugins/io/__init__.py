@@ -39,9 +39,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..mesh import TriangleMesh
-from ..util.files import atomic_write
 from . import glb, las, npy, obj, off, ply, stl, text
-from ._common import FileFormat, FileFormatError, _Bad, format_rows
+from ._common import FileFormat, FileFormatError, _Bad
 from .glb import write_glb
 from .obj import write_obj
 from .off import write_off
