@@ -47,9 +47,8 @@ from typing import IO, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import demo
+from . import backends, demo
 from ._version import __version__
-from .backends import kernel_available
 from .choose import (
     AlphaRequest,
     parse_alpha,
@@ -362,9 +361,9 @@ def _downsample(points: NDArray[np.float64], voxel: AlphaRequest | None, ui: _UI
 
 
 def _spectrum(points: Any, source: str, backend: str, ui: _UI) -> AlphaSpectrum:
-    if backend == "cgal" and not kernel_available():
-        raise CLIError(EXIT_MISSING, "--backend cgal needs the compiled CGAL kernel, which is "
-                                     "not built (see README: make, or --backend scipy)")
+    if backend != "auto" and not backends.spec(backend).is_built():
+        raise CLIError(EXIT_MISSING, f"--backend {backend} is not built (the compiled CGAL "
+                                     "kernel: see README, make; or --backend scipy)")
     n = len(points)
     with ui.stage("spectrum", f"triangulation and spectrum of {n} points"):
         try:

@@ -128,9 +128,6 @@ def solid_entry_alpha(spec: AlphaSpectrum) -> NDArray[np.float64]:
     return _cache(spec, "solid_entry_alpha", make)
 
 
-#: Former name of :func:`solid_entry_alpha` (``query.contains`` imports it).
-vertex_entry = solid_entry_alpha
-
 
 def _face_in_complex(table: Any, alpha: float) -> NDArray[np.bool_]:
     """Triangles or edges in the complex at ``alpha`` (state not EXTERIOR): entry alpha

@@ -51,8 +51,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_points, check_alphas
-from .shape import AlphaShape, AlphaSpectrum
+from .shape import AlphaShape
+from .spectrum import AlphaSpectrum
 from .tables import INTERIOR, R_CODES
+from .util.optional import require
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -455,9 +457,8 @@ def _draw(as3d: Ashape3d, i: int, *, col: Any, by_components: bool, transparency
           walpha: bool, parts: tuple[bool, bool, bool], material: dict[str, Any]) -> Figure:
     """One picture of ``as3d`` at ``alpha[i]`` as R's plot draws it: the triangles, edges and
     vertices of classes regular and singular (R's codes 2 and 3)."""
-    from .convert import require
-
     require("matplotlib", extra="plot")
+    # matplotlib is imported on use (an optional library): the core imports without it
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 

@@ -220,14 +220,3 @@ def alpha_shape(points: Any, alpha: float, *, backend: Backend = "auto") -> Alph
 
     value = check_alpha(alpha)
     return AlphaSpectrum(points, backend=backend).at(value)
-
-
-def __getattr__(name: str) -> Any:
-    # Transition shim: AlphaSpectrum moved to spectrum.py (issue 12); modules that still import
-    # it from here (cli, rcompat) get it lazily (a module-level import would be a cycle).
-    # Remove once no module imports ``AlphaSpectrum`` from ``shape``.
-    if name == "AlphaSpectrum":
-        from .spectrum import AlphaSpectrum
-
-        return AlphaSpectrum
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

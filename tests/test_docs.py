@@ -26,7 +26,8 @@ PAGES = [p for p in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))] 
 FENCE = re.compile(r"^```([\w-]*)[^\n]*\n(.*?)^```", re.S | re.M)
 OPTIONAL = {"open3d": "open3d", "open3d_ext": "open3d", "pymeshlab": "pymeshlab",
             "meshlab_filter": "pymeshlab", "trimesh": "trimesh", "matplotlib": "matplotlib",
-            "gudhi": "gudhi", "laspy": "laspy"}
+            "gudhi": "gudhi", "laspy": "laspy", "pyvista": "pyvista", "dask": "dask",
+            "distributed": "distributed"}
 IMPORT = re.compile(r"^\s*(?:import|from)\s+([\w]+)", re.M)
 
 

@@ -241,7 +241,6 @@ def test_per_alpha_cache_is_bounded_and_shared(backend):  # type: ignore[no-unty
 def test_solid_entry_alpha_is_the_smallest_cell_radius(backend):  # type: ignore[no-untyped-def]
     spec = AlphaSpectrum(_cloud("clustered", 7), backend=backend)
     entry = measures.solid_entry_alpha(spec)
-    assert measures.vertex_entry is measures.solid_entry_alpha  # former name, kept
     rows = spec._unique_of_input
     for a in _test_alphas(spec, 5):
         shape = spec.at(float(a))

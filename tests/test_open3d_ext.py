@@ -322,7 +322,7 @@ def test_alpha_shapes_family(tori):  # type: ignore[no-untyped-def]
     np.testing.assert_array_equal(shapes.contains(t, 0.3), shapes.contains(q, 0.3))
     np.testing.assert_array_equal(shapes.contains(q, 0.3), shapes.at(0.3).contains(q))
     assert shapes.area(0.3) == pytest.approx(shapes.at(0.3).area)
-    with pytest.raises(ValueError, match="positive finite radius"):
+    with pytest.raises(ValueError, match="positive finite"):
         shapes.mesh(-1.0)
 
 
@@ -385,7 +385,7 @@ def test_degenerate_input_clear_error_or_valid_result():  # type: ignore[no-unty
         create_from_point_cloud_alpha_shape(_pcd(line, colors=False), 0.5)
     with pytest.raises(ValueError, match="at least 4"):
         create_from_point_cloud_alpha_shape(_pcd(rng.random((3, 3)), colors=False), 0.5)
-    with pytest.raises(ValueError, match="positive finite radius"):
+    with pytest.raises(ValueError, match="positive finite"):
         create_from_point_cloud_alpha_shape(_pcd(rng.random((30, 3)), colors=False), 0.0)
     # A grid (every cell cospherical) with duplicates: a valid, closed result.
     g = np.stack(np.meshgrid(*[np.arange(5.0)] * 3), -1).reshape(-1, 3)

@@ -76,7 +76,7 @@ def register(backend: BackendSpec) -> None:
     REGISTRY[backend.name] = backend
 
 
-register(BackendSpec("cgal", exact=True, capabilities=frozenset({"locate", "threads"}),
+register(BackendSpec("cgal", exact=True, capabilities=frozenset({"locate", "threads", "tiles"}),
                      memory=MODELS["cgal"], build_module=".cgal",
                      is_built=lambda: load_kernel() is not None))
 register(BackendSpec("scipy", exact=False, capabilities=frozenset(), memory=MODELS["scipy"],

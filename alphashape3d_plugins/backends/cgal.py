@@ -25,10 +25,6 @@ def load_kernel() -> Any:
             mod = importlib.import_module("alphashape3d_plugins._kernel")
         except ImportError:
             mod = None
-        # Without the built extension the import finds the C++ source directory _kernel/ as a
-        # namespace package: that is not a kernel (goes when the sources move to src/kernel/).
-        if mod is not None and not hasattr(mod, "spectrum"):
-            mod = None
         _kernel_module = mod
     return _kernel_module
 

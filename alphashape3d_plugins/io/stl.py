@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..util.arrays import unique_rows
 from ..util.files import atomic_write
 from ._common import FileFormat, _Bad, mesh_arrays, table, text_chunks
 
@@ -57,20 +58,9 @@ def read_stl(path: Path, size: int) -> tuple[NDArray[np.float64], dict[str, Any]
                        "bytes (truncated file or not an STL)")
         else:
             raise _Bad(f"is too short for an STL file ({size} bytes)")
-    points, inverse = _merge_exact(np.asarray(corners, dtype=np.float64))
-    return points, {"format": fmt, "faces": inverse.reshape(-1, 3)}
-
-
-def _merge_exact(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-    """Unique rows in first-seen order, and each row's unique index."""
-    if not len(x):
-        return x.reshape(0, 3), np.empty(0, np.int64)
-    _, first, inverse = np.unique(x, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.ravel()
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    return x[first[order]], rank[inverse]
+    corners = np.asarray(corners, dtype=np.float64).reshape(-1, 3)
+    first, inverse = unique_rows(corners)  # STL repeats every corner: merge exact copies
+    return corners[first], {"format": fmt, "faces": inverse.reshape(-1, 3)}
 
 
 def float32_collapses(vertices: NDArray[np.float64]) -> int:
