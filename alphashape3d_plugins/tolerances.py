@@ -38,9 +38,6 @@ class Tolerances:
         scipy backend: points whose smallest over largest singular value (about the
         centroid) is below this are refused as flat to within rounding (qhull cannot
         triangulate them); exactly flat clouds are refused on every backend by an exact test.
-    on_face : float
-        Barycentric slack, relative to the sum of |barycentric coordinates|, for a query on a
-        face of a cell (query.py).
     perturb_eps : float
         Default relative size of the ``perturb=True`` jitter (R's ``eps``).
     perturb_eps_max : float
@@ -54,7 +51,6 @@ class Tolerances:
     tie_break_eps: tuple[float, float] = (1e-9, 1e-7)
     qhull_resolution: float = 1e-6
     coplanar: float = 1e-12
-    on_face: float = 1e-12
     perturb_eps: float = 1e-9
     perturb_eps_max: float = 1e-2
 

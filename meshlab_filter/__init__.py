@@ -11,8 +11,7 @@ generate_alphashape3d                 add the alpha shape's boundary as a new la
 compute_alphashape3d_classification   per-vertex class (or component) as vertex quality
 get_alphashape3d_measures             volume, area, components, Betti numbers, flags
 get_alphashape3d_optimal_alpha        the smallest alpha enclosing every point
-register / unregister / registered    attach / detach them as ``pymeshlab.MeshSet`` methods
-                                      (and in apply_filter, filter_list, search, ...)
+register / unregister / registered    attach / detach them (MeshSet methods, apply_filter, search)
 print_parameters                      their parameters, as print_filter_parameter_list
 absolute_alpha                        the radius meant by a PercentageValue / PureValue
 AlphaShapeFilterError                 raised on bad input (a PyMeshLabException and ValueError)
