@@ -4,20 +4,8 @@ The qhull triangulation and its tie-break live in :mod:`alphashape3d_plugins.bac
 this module keeps what several layers use (the scipy backend, ``AlphaSpectrum.from_tetrahedra``,
 ``measures``, ``open3d_ext``): signed volumes, flat cells, cell adjacency. It imports no scipy.
 
-The tie-break, for the record (``backends/scipy.py``):
-
-qhull's triangulated output (option ``Qt``, scipy's default) contains *flat* tetrahedra when
-five or more points are cospherical and four of them coplanar (integer grids, voxel data, CAD
-vertices). A flat cell has no circumsphere; it splits the solid with a spurious internal surface.
-We first run qhull as is, so that input in general position gets exactly its Delaunay
-triangulation. Only when flat cells come back, we triangulate the points seen through a fixed
-linear map ``L = I - eps/2 * M`` (``eps`` = 1e-9, ``M`` a fixed symmetric positive matrix):
-the Delaunay triangulation of ``L p`` is the triangulation of ``p`` that is Delaunay for the
-slightly anisotropic metric ``|L x|``. That metric breaks every tie of the Euclidean one in the
-same way everywhere (on the cubic grid it gives the Freudenthal split, six tetrahedra per cube
-around the same diagonal) and changes no decision whose relative margin exceeds ~1e-9. All
-geometry (radii, volumes) is then computed on the original points. Cells that are flat even then
-are left to the spectrum, which gives them a radius that cannot create a surface.
+How degenerate input is triangulated (the tie-break) is written down once, in
+:mod:`alphashape3d_plugins.backends.scipy`.
 """
 
 from __future__ import annotations
