@@ -398,7 +398,12 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     cyc = None
     check = groups
     src_of = faces.ravel()
-    for _ in range(32):
+    # Re-pairings at nearby edges interact (they share vertices): a deterministic stepping of
+    # every bad edge's matching can cycle in lockstep (measured at 1e6 points: two edges of
+    # six faces and two of four, period five), so after the first step (the empty-wedge
+    # rotation, which settles nearly all) the next matching is drawn at random (seeded).
+    rng = np.random.default_rng(0)
+    for rnd in range(96):
         bad = _crowded(faces, twin, lab, check)
         if not len(bad):
             break
@@ -408,7 +413,10 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             sel = np.isin(groups[1], seen)
             hs, gs = groups[0][sel], groups[1][sel]
             cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty_twins(fc, hs)))
-        choice[bad] += 1
+        if rnd < 2:
+            choice[bad] += 1
+        else:
+            choice[bad] += rng.integers(1, 1 << 20, len(bad))
         hs, ug, order, start, size = cyc
         at, partner = _match(order, start, size, choice[ug])
         twin[hs[at]] = hs[partner]
