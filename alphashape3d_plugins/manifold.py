@@ -87,8 +87,7 @@ def _walk(fc: _Faces, c: NDArray[np.int64], p: NDArray[np.int64], a: NDArray[np.
           ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Walk around edges (a, b) from cells ``c`` entered through their face (a, b, p).
 
-    Moves on while the next cell is ``not stop_solid``-solid... precisely: with
-    ``stop_solid=False`` it moves through solid cells and stops before a non-solid cell or the
+    With ``stop_solid=False`` it moves through solid cells and stops before a non-solid cell or the
     outside; with ``stop_solid=True`` it moves through non-solid cells and stops before a
     solid cell or the outside. Returns, per walk, ``(last, p, q, nxt)``: the last cell, the
     vertex of the face it was entered through, the vertex of the face it is left through,
