@@ -67,36 +67,62 @@ def _require_distributed():  # type: ignore[no-untyped-def]
     return distributed
 
 
+def _run_batch(fn: Callable[..., Any], items: list[tuple[int, tuple[Any, ...]]]
+               ) -> dict[int, Any]:
+    """Run ``fn(*args)`` for several tiles in one task (per-task overhead is paid once);
+    an exception names its tile."""
+    out = {}
+    for k, args in items:
+        try:
+            out[k] = fn(*args)
+        except Exception as exc:
+            raise TileError(f"tile {k}: {type(exc).__name__}: {exc}") from exc
+    return out
+
+
 class _Run:
-    """Submits one task per tile, waits, names the tile that failed."""
+    """Submits the tiles in batches (a few per worker), waits, names the tile that failed.
+
+    Dask retries a failed batch once (``retries=1``); a worker that dies is replaced and its
+    batch rescheduled. A tile that fails on both attempts raises :class:`TileError` naming it.
+    """
 
     def __init__(self, client: Any, progress: Progress | None) -> None:
         self.client = client
         self.progress = progress
         self._ids = itertools.count()
 
+    def _n_workers(self) -> int:
+        try:
+            return max(1, len(self.client.scheduler_info()["workers"]))
+        except Exception:  # pragma: no cover - exotic clients
+            return 1
+
     def map(self, label: str, fn: Callable[..., Any], tiles: list[int], *args: Any,
             per_tile: dict[int, tuple[Any, ...]] | None = None) -> dict[int, Any]:
         distributed = _require_distributed()
         run = next(self._ids)
+        items = [(k, (*args[:1], k, *args[1:], *(per_tile[k] if per_tile else ())))
+                 for k in tiles]
+        n_batches = min(len(items), 4 * self._n_workers())
+        batches = [items[i::n_batches] for i in range(n_batches)] if items else []
         futs = {}
-        for k in tiles:
-            extra = per_tile[k] if per_tile is not None else ()
-            fut = self.client.submit(fn, *args[:1], k, *args[1:], *extra,
-                                     key=f"tiled-{label}-{os.getpid()}-{id(self)}-{run}-{k}",
-                                     retries=1, pure=False)
-            futs[fut.key] = (k, fut)
+        for b, chunk in enumerate(batches):
+            fut = self.client.submit(_run_batch, fn, chunk, retries=1, pure=False,
+                                     key=f"tiled-{label}-{os.getpid()}-{id(self)}-{run}-{b}")
+            futs[fut.key] = ([k for k, _ in chunk], fut)
         out: dict[int, Any] = {}
         done = 0
         try:
             for fut in distributed.as_completed([f for _, f in futs.values()]):
-                k = futs[fut.key][0]
+                ks = futs[fut.key][0]
                 if fut.status != "finished":
                     exc = fut.exception()
-                    raise TileError(f"tile {k} failed twice during {label}: "
-                                    f"{type(exc).__name__}: {exc}") from exc
-                out[k] = fut.result()
-                done += 1
+                    what = str(exc) if isinstance(exc, TileError) else (
+                        f"tiles {ks}: {type(exc).__name__}: {exc}")
+                    raise TileError(f"{label} failed twice, {what}") from exc
+                out.update(fut.result())
+                done += len(ks)
                 if self.progress is not None:
                     self.progress(label, done, len(tiles))
         finally:
@@ -199,7 +225,7 @@ class TiledAlphaSpectrum:
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
             self._cluster = distributed.LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
-                dashboard_address=None, local_directory=str(self.workdir / "dask"))
+                dashboard_address=":0", local_directory=str(self.workdir / "dask"))
         return distributed.Client(self._cluster)
 
     def _build(self, tiles: tuple[int, int, int] | None, tile_points: int | None) -> None:
@@ -362,7 +388,7 @@ class TiledAlphaShape:
         order = np.argsort(owner, kind="stable")
         hs, os_ = h[order], owner[order]
         cuts = np.flatnonzero(np.r_[True, os_[1:] != os_[:-1]]) if len(os_) else []
-        for s, e in zip(cuts, np.r_[cuts[1:], len(os_)] if len(os_) else []):
+        for s, e in zip(cuts, np.r_[cuts[1:], len(os_)] if len(os_) else [], strict=True):
             asks[int(os_[s])] = (np.unique(hs[s:e]),)
         got = sp._run.map("merge", worker.lookup_roots, sorted(asks), str(sp.workdir),
                           self._tag, per_tile=asks)

@@ -244,7 +244,7 @@ def partition(src: Source, grid: TileGrid, workdir: Path,
             tid, row = tid[order], row[order]
             cuts = np.flatnonzero(np.r_[True, tid[1:] != tid[:-1]])
             ends = np.r_[cuts[1:], len(tid)]
-            for s, e in zip(cuts, ends):
+            for s, e in zip(cuts, ends, strict=True):
                 k = int(tid[s])
                 r = row[s:e]
                 xyz, ids = part_paths(workdir, k)
