@@ -394,8 +394,8 @@ class TiledAlphaShape:
                           self._tag, per_tile=asks)
         hh = [asks[k][0] for k in sorted(asks)]
         rr = [got[k] for k in sorted(asks)]
-        a = np.r_[h, *hh] if hh else h
-        b = np.r_[r, *rr] if rr else r
+        a = np.concatenate([h, *hh])
+        b = np.concatenate([r, *rr])
         nodes, inv = np.unique(np.r_[a, b], return_inverse=True)
         ia, ib = inv[:len(a)], inv[len(a):]
         g = coo_matrix((np.ones(len(ia), dtype=np.int8), (ia, ib)),
