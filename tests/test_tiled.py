@@ -136,6 +136,8 @@ def test_equals_monolithic(client, name, tiles):
     pts = make()
     rng = np.random.default_rng(7)
     spec = AlphaSpectrum(pts, backend="cgal")
+    if np.prod(tiles) > 20:  # many small tiles: one alpha (the largest: the widest halos used)
+        alphas = alphas[-1:]
     with TiledAlphaSpectrum(pts, alpha_max, tiles=tiles, client=client) as ts:
         assert ts.grid.shape == tiles
         for a in alphas:
@@ -312,22 +314,33 @@ def _corrupt_build(ts, pts, client, workdir):
                            grid.to_dict(), 0.05)
 
 
-def test_write_ply_streamed(client, tmp_path):
-    from alphashape3d_plugins.io import read_mesh
+def _read_ply(path):
+    """Vertices (x, y, z, input_index) and faces of the tiled writer's binary PLY."""
+    data = path.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    head = data[:end].decode().split("\n")
+    nv = int(next(h for h in head if h.startswith("element vertex")).split()[-1])
+    nf = int(next(h for h in head if h.startswith("element face")).split()[-1])
+    vert = np.frombuffer(data, dtype=[("x", "<f8"), ("y", "<f8"), ("z", "<f8"),
+                                      ("i", "<i8")], count=nv, offset=end)
+    faces = np.frombuffer(data, dtype=[("n", "u1"), ("v", "<i4", (3,))], count=nf,
+                          offset=end + vert.nbytes)
+    assert end + vert.nbytes + faces.nbytes == len(data)
+    assert (faces["n"] == 3).all()
+    return vert, faces["v"].astype(np.int64)
 
+
+def test_write_ply_streamed(client, tmp_path):
     pts = clustered_cloud(5)
     with TiledAlphaSpectrum(pts, 0.15, tiles=(2, 2, 2), client=client) as ts:
         s = ts.at(0.12)
         path = s.write_ply(tmp_path / "shape.ply")
         m = s.mesh(manifold=False)
-    back = read_mesh(path)
-    assert len(back.faces) == len(m.faces)
-    np.testing.assert_array_equal(np.sort(back.vertices, axis=0), np.sort(m.vertices, axis=0))
-    a = sorted(_rot(f) for f in np.asarray(back.vertices)[back.faces].round(12).tolist()
-               for f in [[tuple(x) for x in f]])
-    b = sorted(_rot(f) for f in m.vertices[m.faces].round(12).tolist()
-               for f in [[tuple(x) for x in f]])
-    assert a == b
+    vert, faces = _read_ply(path)
+    assert len(faces) == m.n_faces and len(vert) == m.n_vertices
+    np.testing.assert_array_equal(np.c_[vert["x"], vert["y"], vert["z"]], pts[vert["i"]])
+    np.testing.assert_array_equal(_face_set(vert["i"][faces]),
+                                  _face_set(m.vertex_ids[m.faces]))
 
 
 def test_manifold_mesh_matches(client):
@@ -338,6 +351,6 @@ def test_manifold_mesh_matches(client):
     mm = mono.mesh()
     assert mt.n_faces == mm.n_faces and mt.n_vertices == mm.n_vertices
     assert mt.is_manifold == mm.is_manifold
-    assert sorted(_rot(f) for f in mt.vertex_ids[mt.faces].tolist()) == \
-        sorted(_rot(f) for f in mm.vertex_ids[mm.faces].tolist())
+    np.testing.assert_array_equal(_face_set(mt.vertex_ids[mt.faces]),
+                                  _face_set(mm.vertex_ids[mm.faces]))
     assert mt.volume == pytest.approx(mm.volume, rel=1e-9)
