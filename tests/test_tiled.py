@@ -354,3 +354,51 @@ def test_manifold_mesh_matches(client):
     np.testing.assert_array_equal(_face_set(mt.vertex_ids[mt.faces]),
                                   _face_set(mm.vertex_ids[mm.faces]))
     assert mt.volume == pytest.approx(mm.volume, rel=1e-9)
+
+
+class _UI:
+    """The part of the CLI's terminal object compute_tiled uses."""
+
+    def __init__(self):
+        self.lines, self.notes, self.timings = [], [], {}
+
+    def out(self, text=""):
+        self.lines.append(text)
+
+    def note(self, text):
+        self.notes.append(text)
+
+    def progress(self, label, done, total):
+        self.notes.append(f"{label} {done}/{total}")
+
+    def stage(self, key, label):
+        import contextlib
+
+        return contextlib.nullcontext()
+
+
+def test_cli_compute_tiled(client, tmp_path):
+    import json
+    from types import SimpleNamespace
+
+    from alphashape3d_plugins.tiled.cli import compute_tiled
+
+    pts = clustered_cloud(7)
+    np.save(tmp_path / "pts.npy", pts)
+    args = SimpleNamespace(input=str(tmp_path / "pts.npy"), alpha=[0.08, 0.12],
+                           output=str(tmp_path / "shape.ply"),
+                           report=str(tmp_path / "report.json"), mode="regularized",
+                           workers=None, scheduler=client.scheduler.address,
+                           workdir=str(tmp_path / "work"))
+    ui = _UI()
+    assert compute_tiled(args, ui) == 0
+    rep = json.loads((tmp_path / "report.json").read_text())
+    spec = AlphaSpectrum(pts, backend="cgal")
+    for shape, a in zip(rep["shapes"], (0.08, 0.12), strict=True):
+        mono = spec.at(a)
+        assert shape["volume"] == pytest.approx(mono.volume, rel=1e-12)
+        assert shape["n_components"] == mono.n_components
+        vert, faces = _read_ply(tmp_path / f"shape_alpha{a:g}.ply")
+        assert len(faces) == mono.mesh(manifold=False).n_faces
+    assert any(n.startswith("build") for n in ui.notes)
+    assert len(ui.lines) == 2

@@ -20,9 +20,13 @@ _INPUTS = (".npy", ".las", ".laz")
 
 
 def _fail(code_name: str, message: str) -> Exception:
+    """The CLI's error with its exit code (a ValueError where the CLI has no CLIError)."""
     from .. import cli
 
-    return cli.CLIError(getattr(cli, code_name), message)  # type: ignore[attr-defined]
+    error = getattr(cli, "CLIError", None)
+    if error is None:
+        return ValueError(message)
+    return error(getattr(cli, code_name), message)  # type: ignore[no-any-return]
 
 
 def compute_tiled(args: Any, ui: Any) -> int:

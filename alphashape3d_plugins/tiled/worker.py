@@ -70,7 +70,15 @@ def _kernel():  # type: ignore[no-untyped-def]
 
 
 def _peak_mb() -> float:
-    """Peak resident set of this worker process so far, MB (Linux reports KiB)."""
+    """Peak resident set of this worker process so far, MB: VmHWM of /proc/self/status
+    (``ru_maxrss`` would report the parent's peak: Linux carries it across fork and exec)."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1024.0
+    except OSError:  # pragma: no cover - not Linux
+        pass
     try:
         import resource
     except ImportError:  # pragma: no cover - not on POSIX
