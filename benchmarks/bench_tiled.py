@@ -137,6 +137,8 @@ def main() -> None:
     ap.add_argument("--n-mono", type=int, default=1_000_000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--tile-points", type=int, default=300_000)
+    ap.add_argument("--no-refusal", action="store_true",
+                    help="skip step 2 (at small --n it builds the whole spectrum)")
     ap.add_argument("--json")
     a = ap.parse_args()
     out: dict = {"cpus": os.cpu_count(), "load_before": os.getloadavg()}
@@ -144,7 +146,7 @@ def main() -> None:
     print(f"monolithic n={a.n_mono}: {out['mono']['seconds']:.1f} s, "
           f"{out['mono']['points_per_s']:.0f} points/s, peak {out['mono']['peak_rss_mb']:.0f} MB",
           flush=True)
-    out["refused"] = refused(a.n, 1)
+    out["refused"] = "skipped" if a.no_refusal else refused(a.n, 1)
     print(f"AlphaSpectrum n={a.n}: {out['refused']}", flush=True)
     gc.collect()
     out["tiled"] = t = tiled(a.n, 1, a.workers, a.tile_points)
