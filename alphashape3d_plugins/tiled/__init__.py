@@ -387,7 +387,7 @@ class TiledAlphaShape:
         asks: dict[int, tuple[Any, ...]] = {}
         order = np.argsort(owner, kind="stable")
         hs, os_ = h[order], owner[order]
-        cuts = np.flatnonzero(np.r_[True, os_[1:] != os_[:-1]]) if len(os_) else []
+        cuts: Any = np.flatnonzero(np.r_[True, os_[1:] != os_[:-1]]) if len(os_) else []
         for s, e in zip(cuts, np.r_[cuts[1:], len(os_)] if len(os_) else [], strict=True):
             asks[int(os_[s])] = (np.unique(hs[s:e]),)
         got = sp._run.map("merge", worker.lookup_roots, sorted(asks), str(sp.workdir),

@@ -181,7 +181,9 @@ def choose_grid(lo: NDArray[np.float64], hi: NDArray[np.float64], n: int, halo: 
         live = ext > 0
         vol = float(np.prod(ext[live])) if live.any() else 1.0
         edge = (vol / n_tiles) ** (1.0 / max(int(live.sum()), 1))
-        tiles = tuple(int(max(1, np.ceil(e / edge))) if e > 0 else 1 for e in ext)  # type: ignore[assignment]
+        tiles = tuple(int(max(1, np.ceil(e / edge))) if e > 0 else 1  # type: ignore[assignment]
+                      for e in ext)
+    assert tiles is not None
     if len(tiles) != 3 or any(int(t) < 1 for t in tiles):  # type: ignore[arg-type]
         raise ValueError(f"tiles must be three positive integers (nx, ny, nz), got {tiles!r}")
     planes = []
@@ -245,14 +247,14 @@ def partition(src: Source, grid: TileGrid, workdir: Path,
             cuts = np.flatnonzero(np.r_[True, tid[1:] != tid[:-1]])
             ends = np.r_[cuts[1:], len(tid)]
             for s, e in zip(cuts, ends, strict=True):
-                k = int(tid[s])
+                tile = int(tid[s])
                 r = row[s:e]
-                xyz, ids = part_paths(workdir, k)
+                xyz, ids = part_paths(workdir, tile)
                 with open(xyz, "ab") as fh:
                     fh.write(block[r].tobytes())
                 with open(ids, "ab") as fh:
                     fh.write((r + start).astype("<i8").tobytes())
-                counts[k] += e - s
+                counts[tile] += e - s
         start += m
         if progress is not None:
             progress(start)

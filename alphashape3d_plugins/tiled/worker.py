@@ -55,8 +55,9 @@ def _save(d: Path, **arrays: NDArray) -> None:
 
 
 def _load(d: Path, *names: str, mmap: bool = False) -> list[NDArray]:
-    mode = "r" if mmap else None
-    return [np.load(d / f"{n}.npy", mmap_mode=mode) for n in names]
+    if mmap:
+        return [np.load(d / f"{n}.npy", mmap_mode="r") for n in names]
+    return [np.load(d / f"{n}.npy") for n in names]
 
 
 def _kernel():  # type: ignore[no-untyped-def]
@@ -156,7 +157,8 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
                            & (trho <= alpha_max)) if m else np.zeros(0, dtype=np.int64)
 
     def low(prefix: str) -> NDArray[np.float64]:
-        return np.where(t[prefix + "_attached"], t[prefix + "_mu"], t[prefix + "_rho"])
+        return np.where(t[prefix + "_attached"], t[prefix + "_mu"],  # type: ignore[return-value]
+                        t[prefix + "_rho"])
 
     core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]
 
