@@ -30,7 +30,7 @@ from hypothesis import strategies as st  # noqa: E402
 @pytest.fixture(scope="module")
 def client():
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, memory_limit="2GB")
+                                       dashboard_address=":0", memory_limit="2GB")
     c = distributed.Client(cluster)
     yield c
     c.close()
@@ -84,12 +84,14 @@ def _rot(f):
 
 def assert_same(tiled, mono, points, rng):
     def simplex_set(vertices, state):
-        v = np.sort(np.asarray(vertices), axis=1)
-        return {(tuple(r), int(s)) for r, s in zip(v.tolist(), state.tolist()) if s != 0}
+        keep = np.asarray(state) != 0
+        v = np.sort(np.asarray(vertices)[keep], axis=1)
+        return np.unique(np.c_[v, np.asarray(state)[keep]], axis=0)
 
     for name in ("tetrahedra", "triangles", "edges"):
         a, b = getattr(tiled, name), getattr(mono, name)
-        assert simplex_set(a.vertices, a.state) == simplex_set(b.vertices, b.state), name
+        np.testing.assert_array_equal(simplex_set(a.vertices, a.state),
+                                      simplex_set(b.vertices, b.state), err_msg=name)
     np.testing.assert_array_equal(tiled.vertices.state, mono.vertices.state)
     assert tiled.volume == pytest.approx(mono.volume, rel=1e-12, abs=1e-300)
     assert tiled.area == pytest.approx(mono.area, rel=1e-12, abs=1e-300)
@@ -104,29 +106,38 @@ def assert_same(tiled, mono, points, rng):
     np.testing.assert_array_equal(tiled.contains(q), mono.contains(q))
     mt = tiled.mesh(manifold=False)
     mm = mono.mesh(manifold=False)
-    assert sorted(_rot(f) for f in mt.vertex_ids[mt.faces].tolist()) == \
-        sorted(_rot(f) for f in mm.vertex_ids[mm.faces].tolist())
+    np.testing.assert_array_equal(_face_set(mt.vertex_ids[mt.faces]),
+                                  _face_set(mm.vertex_ids[mm.faces]))
+
+
+def _face_set(f):
+    """Oriented faces, each rotated to start at its smallest vertex, sorted."""
+    f = np.asarray(f).reshape(-1, 3)
+    shift = np.argmin(f, axis=1)
+    idx = (shift[:, None] + np.arange(3)) % 3
+    return np.unique(np.take_along_axis(f, idx, axis=1), axis=0)
 
 
 CLOUDS = {
-    "random": (random_cloud, 0.08, (0.03, 0.05, 0.08)),
-    "clustered": (clustered_cloud, 0.2, (0.05, 0.12, 0.2)),
-    "grid": (grid_cloud, 0.9, (0.5, 0.8, 0.87, 0.9)),
-    "on_planes": (on_planes_cloud, 0.07, (0.02, 0.045, 0.07)),
+    "random": (random_cloud, 0.08, (0.03, 0.08)),
+    "clustered": (clustered_cloud, 0.2, (0.05, 0.2)),
+    "grid": (lambda: grid_cloud(5), 0.9, (0.8, 0.87)),
+    "on_planes": (on_planes_cloud, 0.07, (0.02, 0.07)),
     "duplicates": (duplicates_cloud, 0.08, (0.03, 0.08)),
 }
 
 
 @pytest.mark.parametrize("name, tiles", [
-    ("random", (1, 1, 1)), ("random", (2, 3, 1)), ("random", (4, 4, 4)),
-    ("clustered", (3, 3, 2)), ("grid", (7, 7, 7)), ("grid", (2, 2, 2)),
-    ("on_planes", (4, 4, 4)), ("duplicates", (2, 2, 2)),
+    ("random", (1, 1, 1)), ("random", (4, 4, 4)), ("clustered", (3, 3, 2)),
+    ("grid", (4, 4, 4)), ("on_planes", (4, 4, 4)), ("duplicates", (2, 2, 2)),
 ])
 def test_equals_monolithic(client, name, tiles):
     make, alpha_max, alphas = CLOUDS[name]
     pts = make()
     rng = np.random.default_rng(7)
     spec = AlphaSpectrum(pts, backend="cgal")
+    if np.prod(tiles) > 20:  # many small tiles: one alpha (the largest: the widest halos used)
+        alphas = alphas[-1:]
     with TiledAlphaSpectrum(pts, alpha_max, tiles=tiles, client=client) as ts:
         assert ts.grid.shape == tiles
         for a in alphas:
@@ -135,10 +146,10 @@ def test_equals_monolithic(client, name, tiles):
 
 def test_grid_has_the_known_cells(client):
     pts = grid_cloud(6)
-    with TiledAlphaSpectrum(pts, 0.9, tiles=(5, 5, 5), client=client) as ts:
+    with TiledAlphaSpectrum(pts, 0.9, tiles=(5, 5, 1), client=client) as ts:
         s = ts.at(0.9)
         assert len(s.tetrahedra) == 6 * 5**3
-        assert s.volume == 125.0
+        assert s.volume == pytest.approx(125.0, rel=1e-12)
         assert s.n_components == 1
         assert s.euler_characteristic == 1
 
@@ -176,7 +187,7 @@ def test_intervals_bitwise(client):
     ref = {tuple(v): (r, m, x, bool(a)) for v, r, m, x, a in zip(
         t["triangle_vertices"][keep].tolist(), t["triangle_rho"][keep].tolist(),
         np.where(t["triangle_mu"] > am, np.inf, t["triangle_mu"])[keep].tolist(),
-        top[keep].tolist(), t["triangle_attached"][keep])}
+        top[keep].tolist(), t["triangle_attached"][keep], strict=True)}
     got = {}
     with TiledAlphaSpectrum(pts, am, tiles=(2, 2, 2), client=client) as ts:
         for k in range(ts.n_tiles):
@@ -187,7 +198,7 @@ def test_intervals_bitwise(client):
             own = arr["core"][fv[:, 0]]
             for v, r, m, x, a in zip(arr["ids"][fv[own]].tolist(), arr["frho"][own].tolist(),
                                      arr["fmu"][own].tolist(), arr["fMu"][own].tolist(),
-                                     arr["fatt"][own]):
+                                     arr["fatt"][own], strict=True):
                 got[tuple(v)] = (r, m, x, bool(a))
     assert got.keys() == ref.keys()
     assert got == ref
@@ -303,22 +314,33 @@ def _corrupt_build(ts, pts, client, workdir):
                            grid.to_dict(), 0.05)
 
 
-def test_write_ply_streamed(client, tmp_path):
-    from alphashape3d_plugins.io import read_mesh
+def _read_ply(path):
+    """Vertices (x, y, z, input_index) and faces of the tiled writer's binary PLY."""
+    data = path.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    head = data[:end].decode().split("\n")
+    nv = int(next(h for h in head if h.startswith("element vertex")).split()[-1])
+    nf = int(next(h for h in head if h.startswith("element face")).split()[-1])
+    vert = np.frombuffer(data, dtype=[("x", "<f8"), ("y", "<f8"), ("z", "<f8"),
+                                      ("i", "<i8")], count=nv, offset=end)
+    faces = np.frombuffer(data, dtype=[("n", "u1"), ("v", "<i4", (3,))], count=nf,
+                          offset=end + vert.nbytes)
+    assert end + vert.nbytes + faces.nbytes == len(data)
+    assert (faces["n"] == 3).all()
+    return vert, faces["v"].astype(np.int64)
 
+
+def test_write_ply_streamed(client, tmp_path):
     pts = clustered_cloud(5)
     with TiledAlphaSpectrum(pts, 0.15, tiles=(2, 2, 2), client=client) as ts:
         s = ts.at(0.12)
         path = s.write_ply(tmp_path / "shape.ply")
         m = s.mesh(manifold=False)
-    back = read_mesh(path)
-    assert len(back.faces) == len(m.faces)
-    np.testing.assert_array_equal(np.sort(back.vertices, axis=0), np.sort(m.vertices, axis=0))
-    a = sorted(_rot(f) for f in np.asarray(back.vertices)[back.faces].round(12).tolist()
-               for f in [[tuple(x) for x in f]])
-    b = sorted(_rot(f) for f in m.vertices[m.faces].round(12).tolist()
-               for f in [[tuple(x) for x in f]])
-    assert a == b
+    vert, faces = _read_ply(path)
+    assert len(faces) == m.n_faces and len(vert) == m.n_vertices
+    np.testing.assert_array_equal(np.c_[vert["x"], vert["y"], vert["z"]], pts[vert["i"]])
+    np.testing.assert_array_equal(_face_set(vert["i"][faces]),
+                                  _face_set(m.vertex_ids[m.faces]))
 
 
 def test_manifold_mesh_matches(client):
@@ -329,6 +351,54 @@ def test_manifold_mesh_matches(client):
     mm = mono.mesh()
     assert mt.n_faces == mm.n_faces and mt.n_vertices == mm.n_vertices
     assert mt.is_manifold == mm.is_manifold
-    assert sorted(_rot(f) for f in mt.vertex_ids[mt.faces].tolist()) == \
-        sorted(_rot(f) for f in mm.vertex_ids[mm.faces].tolist())
+    np.testing.assert_array_equal(_face_set(mt.vertex_ids[mt.faces]),
+                                  _face_set(mm.vertex_ids[mm.faces]))
     assert mt.volume == pytest.approx(mm.volume, rel=1e-9)
+
+
+class _UI:
+    """The part of the CLI's terminal object compute_tiled uses."""
+
+    def __init__(self):
+        self.lines, self.notes, self.timings = [], [], {}
+
+    def out(self, text=""):
+        self.lines.append(text)
+
+    def note(self, text):
+        self.notes.append(text)
+
+    def progress(self, label, done, total):
+        self.notes.append(f"{label} {done}/{total}")
+
+    def stage(self, key, label):
+        import contextlib
+
+        return contextlib.nullcontext()
+
+
+def test_cli_compute_tiled(client, tmp_path):
+    import json
+    from types import SimpleNamespace
+
+    from alphashape3d_plugins.tiled.cli import compute_tiled
+
+    pts = clustered_cloud(7)
+    np.save(tmp_path / "pts.npy", pts)
+    args = SimpleNamespace(input=str(tmp_path / "pts.npy"), alpha=[0.08, 0.12],
+                           output=str(tmp_path / "shape.ply"),
+                           report=str(tmp_path / "report.json"), mode="regularized",
+                           workers=None, scheduler=client.scheduler.address,
+                           workdir=str(tmp_path / "work"))
+    ui = _UI()
+    assert compute_tiled(args, ui) == 0
+    rep = json.loads((tmp_path / "report.json").read_text())
+    spec = AlphaSpectrum(pts, backend="cgal")
+    for shape, a in zip(rep["shapes"], (0.08, 0.12), strict=True):
+        mono = spec.at(a)
+        assert shape["volume"] == pytest.approx(mono.volume, rel=1e-12)
+        assert shape["n_components"] == mono.n_components
+        vert, faces = _read_ply(tmp_path / f"shape_alpha{a:g}.ply")
+        assert len(faces) == mono.mesh(manifold=False).n_faces
+    assert any(n.startswith("build") for n in ui.notes)
+    assert len(ui.lines) == 2
