@@ -850,7 +850,7 @@ def _console(ui: _UI, level: int) -> Iterator[None]:
              line: Any = None) -> None:
         ui.note(f"warning: {message}")
 
-    warnings.showwarning = show  # type: ignore[assignment]
+    warnings.showwarning = show
     try:
         yield
     finally:

@@ -228,6 +228,30 @@ def fan_labels(faces: NDArray[np.int64], twin: NDArray[np.int64],
     return out
 
 
+def _keep_fans_at_their_vertex(corner_vertex: NDArray[np.int64], lab: NDArray[np.int64],
+                               n_vertices: int) -> NDArray[np.int64]:
+    """Fans must not leave their vertex. A table that is not a consistent complex around a
+    vertex (flat cells the scipy backend could not avoid pair half-edges of different edges)
+    would chain corners of several vertices into one "fan" and so build faces on the wrong
+    vertex. Such vertices are left unsplit (one copy: every corner at it in one fan), with a
+    warning; every face then keeps its own vertices and ``is_manifold`` reports the vertex."""
+    mixed = corner_vertex[lab] != corner_vertex
+    if not mixed.any():
+        return lab
+    bad = np.zeros(n_vertices, dtype=bool)
+    bad[corner_vertex[mixed]] = True
+    bad[corner_vertex[lab[mixed]]] = True
+    at_bad = np.flatnonzero(bad[corner_vertex])
+    first = np.full(n_vertices, len(lab), dtype=np.int64)
+    np.minimum.at(first, corner_vertex[at_bad], at_bad)
+    out = lab.copy()
+    out[at_bad] = first[corner_vertex[at_bad]]
+    log.warning("%d vertices left unsplit: the cells around them are not a consistent complex "
+                "(flat cells of the scipy backend); the mesh is not a 2-manifold there",
+                int(bad.sum()))
+    return out
+
+
 def _crowded(faces: NDArray[np.int64], twin: NDArray[np.int64], lab: NDArray[np.int64],
              groups: tuple[NDArray[np.int64], NDArray[np.int64]]) -> NDArray[np.int64]:
     """Ids of the non-manifold input edges whose pairs still share both vertex copies."""
@@ -429,6 +453,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     left = _crowded(faces, twin, lab, check)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))
+    lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
     # Number the copies: by input vertex, then by first corner.
     roots = np.flatnonzero(lab == np.arange(len(lab)))
     vert = faces.ravel()[roots]

@@ -67,7 +67,7 @@ def _cache(spec: AlphaSpectrum, name: str, make: Callable[[], _T]) -> _T:
     store = spec.__dict__.setdefault("_measure_cache", {})
     if name not in store:
         store[name] = make()
-    return store[name]  # type: ignore[no-any-return]
+    return store[name]
 
 
 def _at_cache(spec: AlphaSpectrum, alpha: float) -> dict[str, Any]:
@@ -208,7 +208,7 @@ def _vertex_labels(spec: AlphaSpectrum, alpha: float) -> tuple[int, NDArray[np.i
         else:
             e = np.compress(_face_in_complex(spec.edges, alpha), _unique_edges(spec), axis=0)
             at["labels"] = _connected(_n_unique(spec), e[:, 0], e[:, 1])
-    return at["labels"]  # type: ignore[no-any-return]
+    return at["labels"]
 
 
 def _b0_at(spec: AlphaSpectrum, alpha: float) -> int:
@@ -234,7 +234,7 @@ def _b2_at(spec: AlphaSpectrum, alpha: float) -> int:
         # Cells in the shape have every face in the complex: each is a node of its own.
         n_in = int(np.count_nonzero(alpha > spec.tetrahedra.rho))
         at["b2"] = count - n_in - 1
-    return at["b2"]  # type: ignore[no-any-return]
+    return at["b2"]
 
 
 def _euler_at(spec: AlphaSpectrum, alpha: float) -> int:
@@ -327,7 +327,7 @@ def _triangle_normals(spec: AlphaSpectrum, rows: NDArray[np.int64] | None = None
 def triangle_areas(spec: AlphaSpectrum, rows: NDArray[np.int64] | None = None
                    ) -> NDArray[np.float64]:
     """Area of the triangles ``rows`` of the spectrum (all when None), shape (len(rows),)."""
-    return 0.5 * np.linalg.norm(_triangle_normals(spec, rows), axis=1)  # type: ignore[no-any-return]
+    return 0.5 * np.linalg.norm(_triangle_normals(spec, rows), axis=1)
 
 
 def _cached_areas(spec: AlphaSpectrum, rows: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -403,7 +403,7 @@ def volume_curve(spec: AlphaSpectrum, alphas: NDArray[np.float64]) -> NDArray[np
         order = np.argsort(spec.tetrahedra.rho, kind="stable")
         return spec.tetrahedra.rho[order], np.r_[0.0, np.cumsum(spec.tetra_volumes[order])]
     rho, cum = _cache(spec, "volume_curve", make)
-    return cum[_count_entered(rho, alphas)]  # type: ignore[no-any-return]
+    return cum[_count_entered(rho, alphas)]
 
 
 def _vertex_forest(spec: AlphaSpectrum

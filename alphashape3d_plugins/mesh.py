@@ -19,22 +19,9 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from .tables import REGULAR
+from .util.arrays import readonly
 
 __all__ = ["TriangleMesh", "half_edges", "mesh_topology"]
-
-
-def _ro(a: Any, dtype: Any = None) -> Any:
-    """A read-only view of ``a`` as a contiguous array (zero-copy when it already is one).
-
-    The view is frozen, never the caller's array: a caller's writable array stays writable
-    (open3d, for one, refuses read-only buffers). The mesh then shares the caller's memory;
-    copy before changing it in place. (util/arrays.readonly will replace this helper.)
-    """
-    if a is None:
-        return None
-    view = np.ascontiguousarray(a, dtype=dtype).view()
-    view.setflags(write=False)
-    return view
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,8 +62,8 @@ class TriangleMesh:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        v = _ro(self.vertices, np.float64).reshape(-1, 3)
-        f = _ro(self.faces, np.int64).reshape(-1, 3)
+        v = readonly(self.vertices, np.float64).reshape(-1, 3)
+        f = readonly(self.faces, np.int64).reshape(-1, 3)
         nv, nf = len(v), len(f)
         object.__setattr__(self, "vertices", v)
         object.__setattr__(self, "faces", f)
@@ -91,14 +78,14 @@ class TriangleMesh:
         }
         for name, (default, dtype, size) in defaults.items():
             val = getattr(self, name)
-            arr = _ro(default if val is None else val, dtype)
+            arr = readonly(default if val is None else val, dtype)
             if len(arr) != size:
                 raise ValueError(f"{name} has {len(arr)} rows, expected {size}")
             object.__setattr__(self, name, arr)
         for name in ("vertex_normals", "vertex_colors"):
             val = getattr(self, name)
             if val is not None:
-                arr = _ro(val, np.float64).reshape(-1, 3)
+                arr = readonly(val, np.float64).reshape(-1, 3)
                 if len(arr) != nv:
                     raise ValueError(f"{name} has {len(arr)} rows, expected {nv}")
                 object.__setattr__(self, name, arr)
@@ -204,7 +191,7 @@ class TriangleMesh:
         return to_meshset(self, **options)
 
 
-def half_edges(faces: NDArray[np.int64], n_vertices: int):  # type: ignore[no-untyped-def]
+def half_edges(faces: NDArray[np.int64], n_vertices: int):
     """Half-edges grouped by undirected edge.
 
     Returns ``(order, starts, counts, src, dst)``: half-edge ``h = 3 f + k`` runs from

@@ -71,7 +71,7 @@ CACHE_SIZE = 1
 _CACHE: OrderedDict[tuple[str, str], AlphaSpectrum] = OrderedDict()
 
 
-class AlphaShapeFilterError(pymeshlab.PyMeshLabException, ValueError):  # type: ignore[misc,name-defined]
+class AlphaShapeFilterError(pymeshlab.PyMeshLabException, ValueError):
     """A filter could not run on this MeshSet: no current mesh, too few or degenerate points,
     a bad parameter. Catch it as ``pymeshlab.PyMeshLabException`` (like MeshLab's own filter
     errors) or as ``ValueError`` (like the core's)."""

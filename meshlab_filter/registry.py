@@ -131,7 +131,7 @@ def _pymeshlab_class(cls: type) -> Any:
 
 def _default_class(ms_class: type | None) -> type:
     if ms_class is None:
-        return require_pymeshlab().MeshSet  # type: ignore[no-any-return]
+        return require_pymeshlab().MeshSet
     if not isinstance(ms_class, type):
         raise TypeError(f"ms_class must be a class (e.g. pymeshlab.MeshSet), got {ms_class!r}")
     return ms_class

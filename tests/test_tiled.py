@@ -170,9 +170,6 @@ def test_random_tilings(client, tiles, frac):
         assert_same(ts.at(a), _HYP_SPEC.at(a), _HYP_CLOUD, np.random.default_rng(0))
 
 
-@pytest.mark.xfail(strict=True, reason="the kernel computes a cell's circumradius from "
-                   "CGAL's vertex order, which differs between tiles by an ulp; helper "
-                   "`kernel` makes radii canonical (then remove this mark)")
 def test_intervals_bitwise(client):
     """Every owned triangle's interval (ends above alpha_max as inf) equals the whole cloud's,
     bit for bit."""

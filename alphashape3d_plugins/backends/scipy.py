@@ -70,7 +70,7 @@ ILL_CONDITIONED = TOL.ill_conditioned
 _EXT = np.longdouble
 
 
-def _tetra_radius(a, u, v, w, det6):  # type: ignore[no-untyped-def]
+def _tetra_radius(a, u, v, w, det6):
     num = (_dot(u, u)[:, None] * _cross(v, w) + _dot(v, v)[:, None] * _cross(w, u)
            + _dot(w, w)[:, None] * _cross(u, v))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -127,7 +127,7 @@ def _fix_flat_radii(rho: NDArray[np.float64], flat: NDArray[np.bool_],
     rho[still] = face_rho_max[still]
 
 
-def _circle(u, v):  # type: ignore[no-untyped-def]
+def _circle(u, v):
     """(uu, vv, uv, nn, rho) of triangles (0, u, v); nn = |u x v|^2 from the cross product."""
     uu, vv, uv = _dot(u, u), _dot(v, v), _dot(u, v)
     n = _cross(u, v)
@@ -138,7 +138,7 @@ def _circle(u, v):  # type: ignore[no-untyped-def]
     return uu, vv, uv, nn, rho
 
 
-def triangle_circle(u: NDArray[np.float64], v: NDArray[np.float64]):  # type: ignore[no-untyped-def]
+def triangle_circle(u: NDArray[np.float64], v: NDArray[np.float64]):
     """Circumcircle of triangles (a, a + u, a + v): ``(uu, vv, uv, nn, rho)``.
 
     With ``n = u x v`` the centre is ``a + (A u + B v) / (2 nn)``, ``A = vv (uu - uv)`` and
@@ -159,7 +159,7 @@ def triangle_circle(u: NDArray[np.float64], v: NDArray[np.float64]):  # type: ig
     return uu, vv, uv, nn, rho
 
 
-def _in_diametral_sphere(points, opp, a, u, v, nn, coef_u, coef_v):  # type: ignore[no-untyped-def]
+def _in_diametral_sphere(points, opp, a, u, v, nn, coef_u, coef_v):
     """Points ``opp`` strictly inside the smallest sphere through triangles (a, a+u, a+v):
     ``|w - x|^2 < |x|^2`` with ``x = (A u + B v) / (2 nn)``, multiplied by ``nn > 0``."""
     w = points[opp] - a

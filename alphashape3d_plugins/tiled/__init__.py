@@ -38,8 +38,13 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .._validate import check_alpha
-from ..tables import REGULAR
+from .. import backends
+from .._validate import as_queries, check_alpha
+from ..boundary import cell_boundary
+from ..delaunay import cell_neighbors
+from ..manifold import split_nonmanifold
+from ..mesh import TriangleMesh
+from ..tables import INTERIOR, REGULAR
 from . import worker
 from .partition import bounds, choose_grid, halo_width, open_source, partition
 
@@ -57,7 +62,7 @@ class TileError(RuntimeError):
     """A tile failed on its worker (after Dask's retry)."""
 
 
-def _require_distributed():  # type: ignore[no-untyped-def]
+def _require_distributed():
     try:
         import distributed
     except ImportError as exc:  # pragma: no cover - depends on the environment
@@ -178,20 +183,15 @@ class TiledAlphaSpectrum:
                  workdir: str | os.PathLike[str] | None = None, backend: str = "cgal",
                  n_workers: int | None = None, memory_limit: str | float = "auto",
                  progress: Progress | None = None) -> None:
-        if backend == "scipy":
+        chosen = backends.resolve(backend)  # ValueError for unknown or unbuilt backends
+        if "tiles" not in chosen.capabilities:
             raise ValueError(
-                "backend='scipy' cannot be tiled: qhull's tie-break for degenerate input is not "
-                "shared across tiles, so tiles could disagree; the tiled spectrum needs the "
-                "compiled CGAL kernel (backend='cgal'), whose exact predicates and symbolic "
-                "perturbation decide every tie the same way in every tile")
-        if backend not in ("cgal", "auto"):
-            raise ValueError(f"backend must be 'cgal' (or 'auto'), got {backend!r}")
-        from ..backends import kernel_available
-
-        if not kernel_available():
-            raise ValueError("the tiled spectrum needs the compiled CGAL kernel, which is not "
-                             "built (see the install notes): AlphaSpectrum(backend='scipy') "
-                             "works without it, on one machine")
+                f"backend={chosen.name!r} cannot be tiled: tiles agree only when every tie is "
+                "decided the same way in every tile, from the points alone (exact predicates "
+                "and symbolic perturbation); qhull's tie-break is not shared across tiles. "
+                f"Tiling backends: {_tiling_backends()} "
+                "(the compiled CGAL kernel: see the install notes); AlphaSpectrum(points, "
+                f"backend={chosen.name!r}) works on one machine")
         self.alpha_max = check_alpha(alpha_max)
         self.progress = progress
         self._own_workdir = workdir is None
@@ -303,6 +303,27 @@ class TiledAlphaSpectrum:
                 "halos of 2 * alpha_max, which decide the shape only for alpha <= alpha_max; "
                 "build TiledAlphaSpectrum with a larger alpha_max")
         return TiledAlphaShape(self, value, str(next(self._shapes)))
+
+
+def _tiling_backends() -> list[str]:
+    return [b.name for b in backends.REGISTRY.values() if "tiles" in b.capabilities]
+
+
+def _match_rows(table: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
+    """For every row of ``rows``, the index of the equal row of ``table`` (all must occur)."""
+    order = np.lexsort(table.T[::-1])
+    srt = table[order]
+    key = np.lexsort(rows.T[::-1])
+    # both sorted lexicographically: a merge by searchsorted on a structured view
+    view = np.dtype([("a", np.int64), ("b", np.int64), ("c", np.int64)])
+    pos = np.searchsorted(np.ascontiguousarray(srt).view(view).ravel(),
+                          np.ascontiguousarray(rows[key]).view(view).ravel())
+    out = np.empty(len(rows), dtype=np.int64)
+    out[key] = order[np.minimum(pos, len(order) - 1)]
+    if not (table[out] == rows).all():
+        raise RuntimeError("a boundary face of the tiled shape has no solid cell: the tiles "
+                           "disagree (please report this with the input)")
+    return out
 
 
 class _Simplices:
@@ -477,8 +498,6 @@ class TiledAlphaShape:
     def contains(self, points: ArrayLike) -> NDArray[np.bool_]:
         """True for every query inside or on the union of the shape's tetrahedra; each query
         is answered by the tile whose core box holds it (exact point location)."""
-        from .._validate import as_queries
-
         q = as_queries(points)
         sp = self.spectrum
         lo, hi = sp.bounds
@@ -514,20 +533,31 @@ class TiledAlphaShape:
     def mesh(self, *, manifold: bool = True) -> Any:
         """The boundary as the same :class:`~alphashape3d_plugins.mesh.TriangleMesh` as
         ``AlphaShape.mesh(mode="regularized")`` (faces sorted by their vertex indices), when
-        it fits in memory. ``manifold=True`` applies the core's manifold repair to the merged
-        faces; for meshes that do not fit use :meth:`write_ply`."""
-        from ..mesh import TriangleMesh
+        it fits in memory; for meshes that do not fit use :meth:`write_ply`.
 
+        ``manifold=True`` runs the core's repair (:func:`~alphashape3d_plugins.manifold.
+        split_nonmanifold`) on the merged faces and the solid's cells (the INTERIOR
+        tetrahedra, gathered from their owning tiles): the solid wedges around every edge are
+        walked exactly as in one process. The cells outside the solid are not gathered (most
+        have radii above ``alpha_max`` and are not decided by any tile), so the repair sees
+        their side as "outside"; where that changes a pairing (an edge whose solid pieces
+        touch at both ends, re-paired across its empty wedges) ``is_manifold`` of the result
+        reports it (docs/scale.md).
+        """
         faces, low = self._faces()
         comp = self.components
         if manifold and len(faces):
-            from ..mesh import split_nonmanifold
-
-            local, inv = np.unique(faces, return_inverse=True)
-            coords = self._mesh_points(local)
-            new_faces, old = split_nonmanifold(inv.reshape(-1, 3), coords)
-            faces_ids, vertex_ids = new_faces, local[old]
-            coords = coords[old]
+            tets = self.tetrahedra
+            cells = np.ascontiguousarray(tets.vertices[tets.state == INTERIOR], dtype=np.int64)
+            neighbors = cell_neighbors(cells)
+            solid = np.ones(len(cells), dtype=bool)
+            tri, tri_cells, _ = cell_boundary(cells, neighbors, solid)
+            # the solid cell of every merged face, by its sorted vertex triple
+            face_cell = tri_cells[_match_rows(np.sort(tri, axis=1), np.sort(faces, axis=1)), 0]
+            new_faces, old = split_nonmanifold(faces, face_cell, cells, neighbors, solid)
+            vertex_ids = old
+            faces_ids = new_faces
+            coords = self._mesh_points(vertex_ids)
         else:
             vertex_ids, inv = np.unique(faces, return_inverse=True)
             faces_ids = inv.reshape(-1, 3)

@@ -26,7 +26,7 @@ def _fail(code_name: str, message: str) -> Exception:
     error = getattr(cli, "CLIError", None)
     if error is None:
         return ValueError(message)
-    return error(getattr(cli, code_name), message)  # type: ignore[no-any-return]
+    return error(getattr(cli, code_name), message)
 
 
 def compute_tiled(args: Any, ui: Any) -> int:

@@ -184,15 +184,15 @@ def choose_grid(lo: NDArray[np.float64], hi: NDArray[np.float64], n: int, halo: 
         tiles = tuple(int(max(1, np.ceil(e / edge))) if e > 0 else 1  # type: ignore[assignment]
                       for e in ext)
     assert tiles is not None
-    if len(tiles) != 3 or any(int(t) < 1 for t in tiles):  # type: ignore[arg-type]
+    if len(tiles) != 3 or any(int(t) < 1 for t in tiles):
         raise ValueError(f"tiles must be three positive integers (nx, ny, nz), got {tiles!r}")
     planes = []
     for a in range(3):
-        k = int(tiles[a])  # type: ignore[index]
+        k = int(tiles[a])
         p = lo[a] + (hi[a] - lo[a]) * (np.arange(k + 1) / k)
         p[0], p[-1] = lo[a], hi[a]
         planes.append(p)
-    return TileGrid(tuple(planes), float(halo))  # type: ignore[arg-type]
+    return TileGrid(tuple(planes), float(halo))
 
 
 def halo_width(alpha_max: float, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:

@@ -30,6 +30,8 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from ..backends.cgal import load_kernel
+from ..orient import faces_into
 from ..tables import (
     EXTERIOR,
     INTERIOR,
@@ -60,10 +62,9 @@ def _load(d: Path, *names: str, mmap: bool = False) -> list[NDArray]:
     return [np.load(d / f"{n}.npy") for n in names]
 
 
-def _kernel():  # type: ignore[no-untyped-def]
-    from .. import _kernel as kernel  # type: ignore[attr-defined]
-
-    if not hasattr(kernel, "spectrum"):
+def _kernel() -> Any:
+    kernel = load_kernel()
+    if kernel is None:
         raise ValueError("the tiled spectrum needs the compiled CGAL kernel, which is not "
                          "built: install libcgal-dev libgmp-dev libmpfr-dev libboost-dev and "
                          "reinstall the package")
@@ -202,21 +203,6 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
 
 
 # ---------------------------------------------------------------------------------- one alpha
-def _faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArray[np.int64]
-                ) -> NDArray[np.bool_]:
-    """True where (a, b, c, opposite) is an even permutation of the positively oriented cell
-    row: the triangle (a, b, c) faces into that cell (exact, no coordinates)."""
-    seq = np.c_[tri, opposite]
-    pos = np.empty(seq.shape, dtype=np.int8)
-    for j in range(4):
-        pos[:, j] = np.argmax(cells == seq[:, j, None], axis=1)
-    odd = np.zeros(len(seq), dtype=bool)
-    for i in range(4):
-        for j in range(i + 1, 4):
-            odd ^= pos[:, i] > pos[:, j]
-    return ~odd
-
-
 def _volumes(p: NDArray[np.float64], cells: NDArray[np.int64]) -> NDArray[np.float64]:
     a = p[cells[:, 0]]
     u, v, w = (p[cells[:, j]] - a for j in (1, 2, 3))
@@ -259,7 +245,7 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     # outward orientation, read off the first incident cell's vertex order (as the core)
     ftt = ft[reg].astype(np.int64)
     first_in = (ftt[:, 1] < 0) | (trho[ftt[:, 0]] < alpha)
-    into0 = _faces_into(tv[ftt[:, 0]], fv[reg], fo[reg, 0].astype(np.int64))
+    into0 = faces_into(tv[ftt[:, 0]], fv[reg], fo[reg, 0].astype(np.int64))
     faces = fv[reg].copy()
     turn = into0 == first_in
     faces[turn] = faces[turn][:, [0, 2, 1]]

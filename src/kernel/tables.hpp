@@ -283,6 +283,7 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
 
 inline void tetra_radii(const Work& w, Tables& out, bool par) {
   const double* P = w.Pl.data();
+  const std::int64_t* perm = w.perm.data();
   const std::int64_t* V = out.tet_v.data();
   out.tet_rho = Buf<double>(std::size_t(out.T), 0);
   double* R = out.tet_rho.data();
@@ -290,7 +291,19 @@ inline void tetra_radii(const Work& w, Tables& out, bool par) {
     RadiusStats st;
     for (std::int64_t t = b; t < e; ++t) {
       const std::int64_t* v = V + 4 * t;
-      R[t] = circumradius_tet(P + 3 * v[0], P + 3 * v[1], P + 3 * v[2], P + 3 * v[3], st);
+      // The radius is computed from the vertices in a canonical order (ascending input row,
+      // the last two swapped when that order is negatively oriented, so the formula's
+      // determinant stays positive), not in CGAL's: the same cell then gets the same bits in
+      // every triangulation that holds it, e.g. in every tile of alphashape3d_plugins.tiled.
+      std::int64_t rk[4] = {v[0], v[1], v[2], v[3]};
+      bool odd = false;
+      for (int i = 1; i < 4; ++i)
+        for (int j = i; j > 0 && perm[rk[j - 1]] > perm[rk[j]]; --j) {
+          std::swap(rk[j - 1], rk[j]);
+          odd = !odd;
+        }
+      if (odd) std::swap(rk[2], rk[3]);
+      R[t] = circumradius_tet(P + 3 * rk[0], P + 3 * rk[1], P + 3 * rk[2], P + 3 * rk[3], st);
     }
     __atomic_fetch_add(&out.tet_radius.extended, st.extended, __ATOMIC_RELAXED);
     __atomic_fetch_add(&out.tet_radius.exact, st.exact, __ATOMIC_RELAXED);
