@@ -58,6 +58,7 @@ from .choose import (
     suggested_alphas,
     voxel_downsample,
 )
+from .convert.neutral import colored
 from .io import (
     POINT_WRITE_FORMATS,
     READ_FORMATS,
@@ -484,6 +485,8 @@ def cmd_compute(args: argparse.Namespace, ui: _UI) -> int:
         shape = spec.at(alpha)
         with ui.stage("mesh", f"mesh at alpha {label}"):
             mesh = shape.mesh(mode=args.mode, manifold=args.manifold)
+            if args.color_by_component:
+                mesh = colored(mesh, "component")
         entry: dict[str, Any] = {"alpha": alpha, "alpha_source": source, "mode": args.mode,
                                  "manifold_repair": args.manifold, "warnings": []}
         with ui.stage("measures", f"measures at alpha {label}"):
@@ -794,8 +797,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "only (default: on)")
     p.add_argument("--report", help="JSON report: measures, mesh flags, warnings, timings")
     p.add_argument("--png", help="picture of the shape, coloured by component")
-    # Mesh-output options of other helpers go here (e.g. --color-by-component: vertex and
-    # face colours by component, passed through to the mesh writers).
+    p.add_argument("--color-by-component", action="store_true",
+                   help="colour the mesh's vertices by component (PLY, OBJ, GLB keep them)")
     tiled = p.add_argument_group("tiled computation (out of core, on Dask; extra 'tiled')")
     tiled.add_argument("--tiled", action="store_true",
                        help="compute tile by tile (alphashape3d_plugins.tiled)")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from functools import cached_property
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,6 +19,7 @@ from .preprocess import Prepared, check_spans_3d, prepare, prepare_given
 from .shape import AlphaShape
 from .tables import EdgeTable, TetrahedronTable, TriangleTable, VertexTable
 from .tolerances import TOL
+from .util.progress import ProgressCallback, default_progress
 
 __all__ = ["AlphaSpectrum"]
 
@@ -56,6 +57,11 @@ class AlphaSpectrum:
         Before triangulating, compare the measured peak-memory model of the backend
         (:func:`alphashape3d_plugins.memory.estimate_peak_memory`) with the memory available
         and raise instead of swapping or being killed. False skips the check.
+    progress : callable, "auto" or None
+        ``progress(label, done, total)`` is called as each step starts (``done=0``) and ends
+        (``done == total``): preparing the points, then the triangulation with every interval
+        (:mod:`alphashape3d_plugins.util.progress`). ``"auto"``: a tqdm bar on a terminal when
+        tqdm is installed. None (default): quiet.
 
     Attributes
     ----------
@@ -94,9 +100,15 @@ class AlphaSpectrum:
     """
 
     def __init__(self, points: Any, *, backend: Backend = "auto", perturb: bool = False,
-                 seed: int = 0, eps: float = TOL.perturb_eps, memory_check: bool = True) -> None:
+                 seed: int = 0, eps: float = TOL.perturb_eps, memory_check: bool = True,
+                 progress: ProgressCallback | Literal["auto"] | None = None) -> None:
+        report = default_progress() if progress == "auto" else progress
+        if report is not None:
+            report("prepare points", 0, 1)
         prep = prepare(points, backend=backend, memory_check=memory_check, perturb=perturb,
                        seed=seed, eps=eps, degenerate=_degenerate)
+        if report is not None:
+            report("prepare points", 1, 1)
         #: Per-point "normals" / "colors" (n, 3) carried over from an open3d, trimesh or
         #: pymeshlab input object (empty for plain arrays); meshes pass them on.
         self.point_attributes: dict[str, NDArray[np.float64]] = {}
@@ -108,6 +120,9 @@ class AlphaSpectrum:
             self.point_attributes = attributes_from_object(points)
         self.points_perturbed: NDArray[np.float64] | None = prep.perturbed
         assert prep.backend is not None
+        label = f"triangulate {len(prep.coords)} points ({prep.backend.name})"
+        if report is not None:
+            report(label, 0, 1)
         try:
             tables, info = prep.backend.build(prep.coords)
         except ValueError as err:
@@ -115,6 +130,8 @@ class AlphaSpectrum:
                 check_spans_3d(prep.coords)
             raise
         self._set_tables(prep, tables, info)
+        if report is not None:
+            report(label, 1, 1)
 
     def _set_tables(self, prep: Prepared, tables: SpectrumTables, info: dict[str, Any]) -> None:
         """Store the backend's tables, mapped from unique points to input rows."""

@@ -319,3 +319,18 @@ def test_from_tetrahedra_equals_own_triangulation():  # type: ignore[no-untyped-
         AlphaSpectrum.from_tetrahedra(pts, np.zeros((0, 4), dtype=int))
     with pytest.raises(ValueError, match="repeated"):
         AlphaSpectrum.from_tetrahedra(pts, [[0, 0, 1, 2]])
+
+
+def test_progress_callback_reports_every_step(backend):  # type: ignore[no-untyped-def]
+    """issue 16: the Python API takes a progress callback; each step starts and ends."""
+    seen: list[tuple[str, float, float | None]] = []
+    pts = np.random.default_rng(3).random((300, 3))
+    spec = AlphaSpectrum(pts, backend=backend,
+                         progress=lambda label, done, total: seen.append((label, done, total)))
+    labels = list(dict.fromkeys(label for label, _, _ in seen))
+    assert labels[0] == "prepare points" and labels[1].startswith("triangulate 300 points")
+    for label in labels:
+        mine = [(d, t) for lab, d, t in seen if lab == label]
+        assert mine[0][0] == 0 and mine[-1][0] == mine[-1][1]
+    quiet = AlphaSpectrum(pts, backend=backend, progress="auto")  # not a terminal: quiet
+    assert len(quiet.tetrahedra) == len(spec.tetrahedra)
