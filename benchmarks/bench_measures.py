@@ -28,6 +28,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+from clouds import cloud  # benchmarks/clouds.py (the script's folder is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,13 +39,10 @@ TARGETS = {"volume": 0.03, "area": 0.03, "singular_area": 0.03, "components": 0.
            "betti": 0.2, "euler_characteristic": 0.2, "optimal_alpha": 0.3}
 
 
-def cloud(kind: str, n: int, seed: int = 0) -> tuple[np.ndarray, float]:
+def cloud_and_alpha(kind: str, n: int, seed: int = 0) -> tuple[np.ndarray, float]:
     """(points, alpha of about three mean spacings)."""
-    rng = np.random.default_rng(seed)
-    if kind == "cube":
-        return rng.random((n, 3)), 3.0 * n ** (-1.0 / 3.0)
-    p = rng.normal(size=(n, 3))
-    return p / np.linalg.norm(p, axis=1, keepdims=True), 3.0 * float(np.sqrt(4 * np.pi / n))
+    spacing = n ** (-1.0 / 3.0) if kind == "cube" else float(np.sqrt(4 * np.pi / n))
+    return cloud(kind, n, seed), 3.0 * spacing
 
 
 def _measure(spec, shape, name: str):  # type: ignore[no-untyped-def]
@@ -63,7 +61,7 @@ def run_one(kind: str, n: int, backend: str, root: Path) -> dict:
     import alphashape3d_plugins.delaunay  # noqa: F401
     from alphashape3d_plugins import AlphaSpectrum
 
-    pts, alpha = cloud(kind, n)
+    pts, alpha = cloud_and_alpha(kind, n)
     out: dict = {"kind": kind, "n": n, "backend": backend, "alpha": alpha,
                  "root": str(root)}
     t = time.perf_counter()

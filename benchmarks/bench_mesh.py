@@ -30,17 +30,11 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+from clouds import cloud  # benchmarks/clouds.py (the script's folder is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-
-def cloud(kind: str, n: int, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    if kind == "cube":
-        return rng.random((n, 3))
-    p = rng.normal(size=(n, 3))
-    return p / np.linalg.norm(p, axis=1, keepdims=True)
 
 
 def run_one(kind: str, n: int, backend: str, impl: str) -> dict:

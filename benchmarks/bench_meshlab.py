@@ -32,7 +32,7 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
+from clouds import cloud  # benchmarks/clouds.py (the script's folder is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -40,16 +40,6 @@ sys.path.insert(0, str(ROOT))
 
 KINDS = ("sphere", "shell", "cube")
 
-
-def cloud(kind: str, n: int, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    if kind == "cube":
-        return rng.random((n, 3))
-    p = rng.normal(size=(n, 3))
-    p /= np.linalg.norm(p, axis=1, keepdims=True)
-    if kind == "shell":
-        p *= 1.0 + 1e-6 * rng.random((n, 1))
-    return p
 
 
 def alpha_for(kind: str, n: int) -> float:

@@ -26,16 +26,7 @@ import time
 from typing import Any
 
 import numpy as np
-
-
-def cloud(name: str, n: int, seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    if name == "cube":
-        return rng.random((n, 3))
-    if name == "sphere":
-        v = rng.normal(size=(n, 3))
-        return v / np.linalg.norm(v, axis=1, keepdims=True)
-    raise ValueError(f"unknown cloud {name!r}")
+from clouds import cloud  # benchmarks/clouds.py (the script's folder is on sys.path)
 
 
 def alphas_for(name: str, n: int) -> list[float]:
