@@ -167,6 +167,40 @@ def test_off_variants(tmp_path: Path) -> None:
     assert read_points(g)[0].shape == (4, 3)
 
 
+@pytest.mark.parametrize("lines, faces", [
+    (["3 0 1 2 7", "3 0 1 3 9"], [[0, 1, 2], [0, 1, 3]]),            # trailing values
+    (["3 0 1 2", "4 0 1 2 3"], [[0, 1, 2], [0, 1, 2], [0, 2, 3]]),   # mixed sizes
+    (["4 0 1 2 3 5 5", "3 1 2 3 6"], [[0, 1, 2], [0, 2, 3], [1, 2, 3]]),
+])
+def test_ascii_polygon_lines_read_alike_in_ply_and_off(tmp_path: Path, lines: list[str],
+                                                       faces: list[list[int]]) -> None:
+    verts = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+    off = tmp_path / "p.off"
+    off.write_text(f"OFF\n4 {len(lines)} 0\n{verts}" + "\n".join(lines) + "\n")
+    ply = tmp_path / "p.ply"
+    ply.write_text("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                   "property float y\nproperty float z\n"
+                   f"element face {len(lines)}\nproperty list uchar int vertex_indices\n"
+                   "end_header\n" + verts + "\n".join(lines) + "\n")
+    for f in (off, ply):
+        np.testing.assert_array_equal(read_points(f)[1]["faces"], faces)
+
+
+@pytest.mark.parametrize("line", ["4 0 1 2", "x 0 1 2", "0", "3 0 1 2.5"])
+def test_bad_ascii_polygon_lines(tmp_path: Path, line: str) -> None:
+    verts = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+    off = tmp_path / "bad.off"
+    off.write_text(f"OFF\n4 2 0\n{verts}3 0 1 2\n{line}\n")
+    ply = tmp_path / "bad.ply"
+    ply.write_text("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                   "property float y\nproperty float z\nelement face 2\n"
+                   "property list uchar int vertex_indices\nend_header\n"
+                   f"{verts}3 0 1 2\n{line}\n")
+    for f in (off, ply):
+        with pytest.raises(ValueError, match="face"):
+            read_points(f)
+
+
 def test_obj_negative_and_slashed_indices(tmp_path: Path) -> None:
     f = tmp_path / "m.obj"
     f.write_text("# obj\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1/1/1 2/2/1 3/3/1\n"

@@ -217,17 +217,26 @@ def fan(polys: NDArray[np.int64]) -> NDArray[np.int64]:
 
 
 def fan_ragged(flat: NDArray[np.int64], sizes: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Fan-triangulate polygons of mixed sizes given as a flat index list and sizes."""
+    """Fan-triangulate polygons of mixed sizes given as a flat index list and sizes; the
+    triangles come in the polygons' order (polygons of fewer than 3 vertices give none)."""
     starts = np.cumsum(sizes) - sizes
-    parts = []
-    for k in np.unique(sizes):  # one vectorized pass per distinct polygon size
-        rows = starts[sizes == k]
-        parts.append(fan(flat[rows[:, None] + np.arange(k)]))
-    return np.concatenate(parts) if parts else np.empty((0, 3), dtype=np.int64)
+    n_tris = np.maximum(sizes - 2, 0)
+    out_starts = np.cumsum(n_tris) - n_tris
+    out = np.empty((int(n_tris.sum()), 3), dtype=np.int64)
+    for k in np.unique(sizes[sizes >= 3]):  # one vectorized pass per distinct polygon size
+        rows = np.flatnonzero(sizes == k)
+        tris = fan(flat[starts[rows][:, None] + np.arange(k)])
+        out[(out_starts[rows][:, None] + np.arange(k - 2)).ravel()] = tris
+    return out
 
 
-def polygon_lines(rows: list[str], what: str) -> NDArray[np.int64]:
-    """Triangles of ``k i j ...`` lines (vertex count first; trailing values ignored)."""
+def polygon_lines(rows: list[str], what: str
+                  ) -> tuple[NDArray[np.int64], NDArray[np.float64] | None]:
+    """Triangles of ``k i j ...`` lines (vertex count first), fan-triangulated, and the values
+    that follow the k indices, shape (m, c), when every line has the same k (else None).
+
+    The common case (every polygon of one size) is one ``np.loadtxt``; mixed sizes are split
+    into tokens once and triangulated one polygon size at a time."""
     tab = None
     try:
         tab = np.loadtxt(rows, dtype=np.float64, ndmin=2, comments=None)
@@ -236,9 +245,9 @@ def polygon_lines(rows: list[str], what: str) -> NDArray[np.int64]:
     if tab is not None and len(tab) and (tab[:, 0] == tab[0, 0]).all():
         k = int(as_indices(tab[:1, 0], f"{what} vertex counts")[0])
         if k < 1 or tab.shape[1] < 1 + k:
-            raise _Bad(f"{what} lines are not 'k i j ...' with k indices: wrong counts in "
-                       "the header?")
-        return fan(as_indices(tab[:, 1:1 + k], f"{what} indices"))
+            raise _Bad(f"{what} lines are shorter than their vertex counts ('k i j ...' with k "
+                       "indices): wrong counts in the header?")
+        return fan(as_indices(tab[:, 1:1 + k], f"{what} indices")), tab[:, 1 + k:]
     tokens = [r.split() for r in rows]
     try:
         sizes = np.array([int(t[0]) for t in tokens], dtype=np.int64)
@@ -249,7 +258,7 @@ def polygon_lines(rows: list[str], what: str) -> NDArray[np.int64]:
                    "in the header?") from None
     if (sizes < 1).any() or len(flat) != sizes.sum():
         raise _Bad(f"{what} lines are shorter than their vertex counts")
-    return fan_ragged(as_indices(flat, f"{what} indices"), sizes)
+    return fan_ragged(as_indices(flat, f"{what} indices"), sizes), None
 
 
 def check_faces(faces: NDArray[np.int64], n_vertices: int) -> None:

@@ -85,7 +85,7 @@ def read_off(path: Path, size: int) -> tuple[NDArray[np.float64], dict[str, Any]
         if got_v == nv:
             for rows in batches(lines, nf):
                 got_f += len(rows)
-                tris.append(polygon_lines(rows, "OFF face"))
+                tris.append(polygon_lines(rows, "OFF face")[0])
         if got_v + got_f < nv + nf:
             raise _Bad(f"OFF header promises {nv} vertices and {nf} faces, but only "
                        f"{got_v + got_f} data lines follow (truncated file or wrong counts)")

@@ -22,13 +22,12 @@ from ..util.files import atomic_write
 from ._common import (
     FileFormat,
     _Bad,
-    as_indices,
     batches,
     check_faces,
     data_lines,
     fan,
-    fan_ragged,
     mesh_arrays,
+    polygon_lines,
     read_head,
     stack_tables,
     table,
@@ -198,33 +197,15 @@ def _ascii(fh: IO[bytes], offset: int, size: int, elements: list[_Element]
 
 
 def _ascii_lists(rows: list[str], el: _Element) -> dict[str, Any]:
-    """An ASCII element whose first property is a list (faces)."""
-    prop = el.props[0]
-    tab = None
-    try:
-        tab = np.loadtxt(rows, dtype=np.float64, ndmin=2, comments=None)
-    except ValueError:
-        pass
-    if tab is not None and len(tab) and (tab[:, 0] == tab[0, 0]).all():
-        k = int(tab[0, 0])
-        if tab.shape[1] < 1 + k:
-            raise _Bad(f"PLY {el.name} lines are shorter than their vertex counts")
-        idx = as_indices(tab[:, 1:1 + k], f"PLY {el.name} indices")
-        res: dict[str, Any] = {prop.name: fan(idx)}
+    """An ASCII element whose first property is a list (faces); scalar properties after the
+    list are kept for triangles only (one value per written face)."""
+    faces, rest = polygon_lines(rows, f"PLY {el.name}")
+    res: dict[str, Any] = {el.props[0].name: faces}
+    if rest is not None and len(faces) == len(rows):
         for i, p in enumerate(el.props[1:]):
-            if 1 + k + i < tab.shape[1] and not p.count_dtype and k == 3:
-                res[p.name] = tab[:, 1 + k + i].astype(p.dtype)
-        return res
-    tokens = [r.split() for r in rows]
-    try:
-        sizes = np.array([int(t[0]) for t in tokens], dtype=np.int64)
-        flat = np.array([v for t, k in zip(tokens, sizes, strict=True) for v in t[1:1 + k]],
-                        dtype=np.float64)
-    except (ValueError, IndexError):
-        raise _Bad(f"PLY {el.name} lines are not 'count index index ...'") from None
-    if len(flat) != sizes.sum():
-        raise _Bad(f"PLY {el.name} lines are shorter than their vertex counts")
-    return {prop.name: fan_ragged(as_indices(flat, f"PLY {el.name} indices"), sizes)}
+            if i < rest.shape[1] and not p.count_dtype:
+                res[p.name] = rest[:, i].astype(p.dtype)
+    return res
 
 
 def _binary(fh: IO[bytes], offset: int, size: int, elements: list[_Element], endian: str
