@@ -120,6 +120,16 @@ def make_mesh(vertices: Any, faces: Any, *, vertex_attributes: dict[str, Any] | 
         extra={"attributes": tuple(found), "point_cloud": bool(point_cloud)}, **fields)
 
 
+def type_name(obj: Any, names: tuple[str, ...], expected: str) -> str:
+    """The class name of a host object, one of ``names``, else a ValueError saying what was
+    ``expected`` and what came (the adapters' one type check)."""
+    name = type(obj).__name__
+    if name not in names:
+        raise ValueError(f"expected {expected}, got "
+                         f"{type(obj).__module__}.{type(obj).__qualname__}")
+    return name
+
+
 def colors_to_uint8(colors: NDArray[np.float64]) -> NDArray[np.uint8]:
     """Float colours in [0, 1], shape (V, 3), as 8-bit RGBA, shape (V, 4) (rounded, opaque)."""
     rgb = np.rint(np.clip(colors, 0.0, 1.0) * 255.0).astype(np.uint8)

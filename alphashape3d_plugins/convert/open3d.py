@@ -39,7 +39,15 @@ from numpy.typing import NDArray
 from ..mesh import TriangleMesh
 from ..util.optional import require
 from .hosts import Host
-from .neutral import ColorBy, check_int32, colored, face_colors, host_attributes, make_mesh
+from .neutral import (
+    ColorBy,
+    check_int32,
+    colored,
+    face_colors,
+    host_attributes,
+    make_mesh,
+    type_name,
+)
 
 __all__ = ["to_open3d", "cloud_to_open3d", "from_open3d", "points_from_open3d", "is_tensor",
            "tensor_dtype", "HOST"]
@@ -80,13 +88,11 @@ def is_tensor(obj: Any) -> bool:
 
 
 def _kind(obj: Any) -> str:
-    name = type(obj).__name__
-    if name not in ("PointCloud", "TriangleMesh", "TetraMesh") or (
-            name == "TetraMesh" and is_tensor(obj)):
-        raise ValueError(
-            "expected an open3d PointCloud or TriangleMesh (legacy or open3d.t.geometry) or a "
-            f"legacy TetraMesh, got {type(obj).__module__}.{type(obj).__qualname__}")
-    return name
+    expected = ("an open3d PointCloud or TriangleMesh (legacy or open3d.t.geometry) or a "
+                "legacy TetraMesh")
+    names = ("PointCloud", "TriangleMesh") if is_tensor(obj) else (
+        "PointCloud", "TriangleMesh", "TetraMesh")
+    return type_name(obj, names, expected)
 
 
 def _w(arr: Any, dtype: Any = np.float64) -> NDArray:

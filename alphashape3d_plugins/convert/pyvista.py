@@ -36,7 +36,7 @@ from ..mesh import TriangleMesh
 from ..tables import INTERIOR
 from ..util.optional import require
 from .hosts import Host
-from .neutral import ColorBy, colored, face_colors, host_attributes, make_mesh
+from .neutral import ColorBy, colored, face_colors, host_attributes, make_mesh, type_name
 
 __all__ = ["to_pyvista", "cloud_to_pyvista", "to_pyvista_grid", "from_pyvista",
            "points_from_pyvista", "HOST"]
@@ -50,12 +50,8 @@ def _pv() -> Any:
 
 
 def _kind(obj: Any) -> str:
-    name = type(obj).__name__
-    if name not in ("PolyData", "UnstructuredGrid"):
-        raise ValueError(
-            "expected a pyvista PolyData or UnstructuredGrid, got "
-            f"{type(obj).__module__}.{type(obj).__qualname__}")
-    return name
+    return type_name(obj, ("PolyData", "UnstructuredGrid"),
+                     "a pyvista PolyData or UnstructuredGrid")
 
 
 def points_from_pyvista(obj: Any) -> NDArray[np.float64]:

@@ -41,6 +41,7 @@ from .neutral import (
     colors_to_uint8,
     host_attributes,
     make_mesh,
+    type_name,
 )
 
 __all__ = ["to_trimesh", "cloud_to_trimesh", "from_trimesh", "points_from_trimesh",
@@ -67,12 +68,7 @@ def agrees_with_metadata(obj: Any) -> bool | None:
 
 
 def _kind(obj: Any) -> str:
-    name = type(obj).__name__
-    if name not in ("Trimesh", "PointCloud"):
-        raise ValueError(
-            "expected a trimesh.Trimesh or trimesh.PointCloud, got "
-            f"{type(obj).__module__}.{type(obj).__qualname__}")
-    return name
+    return type_name(obj, ("Trimesh", "PointCloud"), "a trimesh.Trimesh or trimesh.PointCloud")
 
 
 def points_from_trimesh(obj: Any) -> NDArray[np.float64]:
