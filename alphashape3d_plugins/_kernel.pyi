@@ -134,3 +134,23 @@ def version() -> dict:
     """
     dict: CGAL version, whether TBB is used, and the thresholds of parallel=None.
     """
+
+@overload
+def label_components(n_nodes: int, a: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, roots: bool = False) -> tuple:
+    """
+    Connected components of the undirected graph on ``n_nodes`` nodes
+    with links ``a[i] -- b[i]`` (1-D, C-contiguous, both int32 or both int64), by union-find.
+
+    Returns ``(count, labels, roots)``: labels (n_nodes,) int32, the components ranked by their
+    smallest node (the labels of ``scipy.sparse.csgraph.connected_components``); roots (n_nodes,)
+    int32, the smallest node of each node's component, when ``roots=True``, else None. Releases
+    the GIL.
+
+    Raises
+    ------
+    ValueError
+        A link with an end outside [0, n_nodes), mismatched lengths, n_nodes >= 2**31 - 1.
+    """
+
+@overload
+def label_components(n_nodes: int, a: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], *, roots: bool = False) -> tuple: ...

@@ -80,8 +80,8 @@ def cell_boundary(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
 def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int64],
                    triangle_opposite: NDArray[np.int64], cells: NDArray[np.int64],
                    neighbors: NDArray[np.int64], solid: NDArray[np.bool_],
-                   points: NDArray[np.float64], rho: NDArray[np.float64] | None = None
-                   ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+                   points: NDArray[np.float64], rho: NDArray[np.float64] | None = None,
+                   *, exact: bool = False) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Outward boundary faces of the solid cells, and the solid cell of each.
 
     Parameters
@@ -95,6 +95,9 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     points : ndarray of float64, shape (n, 3)
     rho : ndarray of float64, shape (T,), optional
         Circumradii of the cells (a cheap screen for flat cells, see ``orient.cell_parity``).
+    exact : bool
+        The cells are exactly positively oriented (cgal backend): no flat-cell pass
+        (``orient.outward_flip``).
 
     Returns
     -------
@@ -108,7 +111,7 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     cell = triangle_cells[ar, side]
     opp = triangle_opposite[ar, side]
     faces = np.array(triangles, dtype=np.int64, copy=True)
-    turn = outward_flip(faces, cell, opp, cells, neighbors, points, rho)
+    turn = outward_flip(faces, cell, opp, cells, neighbors, points, rho, exact=exact)
     faces[turn] = faces[turn][:, [0, 2, 1]]
     return faces, cell
 
@@ -127,7 +130,8 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
     rows = np.flatnonzero(state == REGULAR)
     solid = shape.tetrahedra.state == INTERIOR
     faces, cell = boundary_faces(tri.vertices[rows], tri.tetrahedra[rows], tri.opposite[rows],
-                                 tet.vertices, tet.neighbors, solid, spec.points, tet.rho)
+                                 tet.vertices, tet.neighbors, solid, spec.points, tet.rho,
+                                 exact=getattr(spec, "backend", None) == "cgal")
     cls = np.full(len(rows), REGULAR, dtype=np.uint8)
     coords = spec.points
     if manifold and len(faces):

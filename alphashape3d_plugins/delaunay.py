@@ -2,7 +2,9 @@
 
 The qhull triangulation and its tie-break live in :mod:`alphashape3d_plugins.backends.scipy`;
 this module keeps what several layers use (the scipy backend, ``AlphaSpectrum.from_tetrahedra``,
-``measures``, ``open3d_ext``): signed volumes, flat cells, cell adjacency. It imports no scipy.
+``measures``, ``open3d_ext``): signed volumes, flat cells, cell adjacency, and the connected
+components of any graph given as links (:func:`label_components`: the kernel's union-find,
+scipy.sparse only as the fallback, imported on use). It imports no scipy at import time.
 
 How degenerate input is triangulated (the tie-break) is written down once, in
 :mod:`alphashape3d_plugins.backends.scipy`.
@@ -10,7 +12,9 @@ How degenerate input is triangulated (the tie-break) is written down once, in
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,7 +22,8 @@ from numpy.typing import NDArray
 from ._geometry import cross, dot
 from .tolerances import TOL
 
-__all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE"]
+__all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE",
+           "label_components"]
 
 #: |det| below this times the product of the three edge lengths at vertex 0 means "flat".
 FLAT_TOL = TOL.flat
@@ -49,8 +54,11 @@ class Triangulation:
 
 def signed_volumes6(points: NDArray[np.float64], tets: NDArray[np.int64]) -> NDArray[np.float64]:
     """Six times the signed volume of every tetrahedron, from coordinates local to vertex 0."""
-    a = points[tets[:, 0]]
-    return dot(cross(points[tets[:, 1]] - a, points[tets[:, 2]] - a), points[tets[:, 3]] - a)
+    # np.take: the same rows as fancy indexing (so the same bits), without its overhead.
+    a = np.take(points, tets[:, 0], axis=0)
+    return dot(cross(np.take(points, tets[:, 1], axis=0) - a,
+                     np.take(points, tets[:, 2], axis=0) - a),
+               np.take(points, tets[:, 3], axis=0) - a)
 
 
 def flat_cells(points: NDArray[np.float64], tets: NDArray[np.int64],
@@ -91,3 +99,70 @@ def cell_neighbors(tets: NDArray[np.int64]) -> NDArray[np.int64]:
     out[a] = b // 4
     out[b] = a // 4
     return out.reshape(n_tet, 4)
+
+
+_UNSET: Any = object()
+_graph_kernel: Any = _UNSET
+
+
+def _kernel_graph() -> Any:
+    """The compiled kernel if it has ``label_components`` (else None), loaded once on use."""
+    global _graph_kernel
+    if _graph_kernel is _UNSET:
+        try:
+            mod: Any = importlib.import_module("alphashape3d_plugins._kernel")
+        except ImportError:
+            mod = None
+        _graph_kernel = mod if hasattr(mod, "label_components") else None
+    return _graph_kernel
+
+
+def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer], *,
+                     roots: bool = False
+                     ) -> tuple[int, NDArray[np.int32], NDArray[np.integer] | None]:
+    """Connected components of the undirected graph on ``n_nodes`` nodes, links ``a[i] -- b[i]``.
+
+    Parameters
+    ----------
+    n_nodes : int
+    a, b : ndarray of int, shape (m,)
+        Link ends in ``[0, n_nodes)`` (repeats and self-links allowed).
+    roots : bool
+        Also return the smallest node of each node's component.
+
+    Returns
+    -------
+    count : int
+    labels : ndarray of int32, shape (n_nodes,)
+        Components ranked by their smallest node: the labels of
+        ``scipy.sparse.csgraph.connected_components(directed=False)``, bit for bit.
+    roots : ndarray of int, shape (n_nodes,), or None
+
+    Notes
+    -----
+    The compiled kernel's union-find (one pass over the links, one over the nodes, no sort,
+    GIL released) when it is built and ``n_nodes < 2**31 - 1``; else scipy.sparse (a CSR
+    matrix and its transpose: about 5x slower at 1e6 nodes, measured).
+    """
+    k = _kernel_graph()
+    if k is not None and n_nodes < 2**31 - 1:
+        if a.dtype == np.int32 and b.dtype == np.int32:
+            a32, b32 = np.ascontiguousarray(a), np.ascontiguousarray(b)
+            count, lab, root = k.label_components(int(n_nodes), a32, b32, roots=roots)
+        else:
+            count, lab, root = k.label_components(
+                int(n_nodes), np.ascontiguousarray(a, dtype=np.int64),
+                np.ascontiguousarray(b, dtype=np.int64), roots=roots)
+        return int(count), lab, root
+    from scipy import sparse
+    from scipy.sparse import csgraph
+
+    idx = np.int32 if n_nodes < 2**31 - 1 else np.int64
+    g = sparse.csr_matrix((np.ones(len(a), dtype=np.int8), (a.astype(idx, copy=False),
+                                                            b.astype(idx, copy=False))),
+                          shape=(n_nodes, n_nodes))
+    count, labels = csgraph.connected_components(g, directed=False)
+    if not roots:
+        return int(count), labels, None
+    first = np.unique(labels, return_index=True)[1]  # labels rank components by smallest node
+    return int(count), labels, first[labels]

@@ -33,6 +33,9 @@ import logging
 import numpy as np
 from numpy.typing import NDArray
 
+from .delaunay import label_components
+from .mesh import half_edges
+
 __all__ = ["solid_twins", "empty_twins", "fan_labels", "split_nonmanifold"]
 
 log = logging.getLogger(__name__)
@@ -42,8 +45,14 @@ MAX_CYCLE = 1 << 16
 
 
 def _local(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Column of ``v`` in each row of ``rows`` (k, 4)."""
-    return np.argmax(rows == v[:, None], axis=1)
+    """Column of ``v`` in each row of ``rows`` (k, 4) (0 where absent, as ``argmax`` of the
+    comparison, which it replaces: three column compares, 3x faster than ``argmax`` along a
+    short axis)."""
+    v = np.asarray(v)
+    out = (rows[:, 1] == v).astype(np.int64)
+    out += 2 * (rows[:, 2] == v)
+    out += 3 * (rows[:, 3] == v)
+    return out
 
 
 class _Faces:
@@ -202,30 +211,57 @@ def fan_labels(faces: NDArray[np.int64], twin: NDArray[np.int64],
                corners: NDArray[np.int64] | None = None) -> NDArray[np.int64]:
     """Orbit label (its smallest corner) of every corner ``3 f + k`` under "next corner
     around the vertex": corner ``c`` -> the corner at the same vertex in the face of
-    ``twin[c]``. Each orbit is one closed fan, i.e. one copy of its vertex. Pointer doubling:
-    ``log2`` of the largest fan rounds of two gathers.
+    ``twin[c]``. Each orbit is one closed fan, i.e. one copy of its vertex.
 
     With ``lab`` and ``corners`` (sorted, every corner at some set of vertices), only those
     corners are relabelled (orbits never leave their vertex).
+
+    When the map is a permutation of the corners (``twin`` an involution: always, for a
+    consistent table) the orbits are the connected components of the links ``c -- next(c)``,
+    labelled by their smallest corner in one union-find pass
+    (:func:`~alphashape3d_plugins.delaunay.label_components`); otherwise (a broken table)
+    pointer doubling: ``log2`` of the largest fan rounds of two gathers, the minimum over the
+    corners reachable forward, as before.
     """
+    out = np.arange(len(twin), dtype=np.int64) if corners is None else np.array(lab, copy=True)
+    _relabel_fans(twin, out, corners)
+    return out
+
+
+def _relabel_fans(twin: NDArray[np.int64], lab: NDArray[np.int64],
+                  corners: NDArray[np.int64] | None,
+                  local: NDArray[np.int64] | None = None) -> None:
+    """:func:`fan_labels` in place: ``lab[corners]`` (all corners when None) get their orbit's
+    smallest corner. ``local`` (optional, shape (3 F,)): the position of every corner in
+    ``corners``, -1 elsewhere (saves a search when the same corners are relabelled often)."""
     t = twin if corners is None else twin[corners]
     nxt = 3 * (t // 3) + (t % 3 + 1) % 3
+    m = len(t)
     if corners is None:
-        cur = np.arange(len(t), dtype=np.int64)
+        cur = np.arange(m, dtype=np.int64)
+        closed = True
     else:
         cur = corners.copy()
-        nxt = np.searchsorted(corners, nxt)  # local positions (the set is closed)
+        pos = None if local is None else local[nxt]
+        closed = pos is not None and bool((pos >= 0).all())
+        if not closed:  # local positions by search (the set is closed for a consistent table)
+            pos = np.searchsorted(corners, nxt)
+            hit = pos < m
+            closed = bool(hit.all()) and bool(np.array_equal(corners[pos], nxt))
+        assert pos is not None
+        nxt = np.minimum(pos, max(m - 1, 0))
+    if closed and m and np.bincount(nxt, minlength=m).max() == 1:  # a permutation: orbits
+        _, _, root = label_components(m, np.arange(m, dtype=nxt.dtype), nxt, roots=True)
+        assert root is not None
+        lab[slice(None) if corners is None else corners] = cur[root]
+        return
     while True:
         new = np.minimum(cur, cur[nxt])
         if np.array_equal(new, cur):
             break
         cur = new
         nxt = nxt[nxt]
-    if corners is None:
-        return cur
-    out = np.array(lab, copy=True)
-    out[corners] = cur
-    return out
+    lab[slice(None) if corners is None else corners] = cur
 
 
 def _keep_fans_at_their_vertex(corner_vertex: NDArray[np.int64], lab: NDArray[np.int64],
@@ -353,13 +389,7 @@ def _match(order: NDArray[np.int64], start: NDArray[np.int64], size: NDArray[np.
 def _edges(faces: NDArray[np.int64], n_vertices: int
            ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Half-edges sorted by undirected edge: ``(order, start, count)`` per edge."""
-    src = faces.ravel()
-    dst = faces[:, [1, 2, 0]].ravel()
-    key = np.minimum(src, dst) * np.int64(max(n_vertices, 1)) + np.maximum(src, dst)
-    order = np.argsort(key, kind="stable")
-    ks = key[order]
-    start = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
-    count = np.diff(np.r_[start, len(ks)])
+    order, start, count, _, _ = half_edges(faces, n_vertices)
     return order, start, count
 
 
@@ -404,7 +434,8 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     sel = many[gid]
     groups = (order[sel], gid[sel])
     hs = groups[0]
-    fwd = hs[faces.ravel()[hs] < faces[:, [1, 2, 0]].ravel()[hs]]
+    hf, hk = np.divmod(hs, 3)
+    fwd = hs[faces[hf, hk] < faces[hf, (hk + 1) % 3]]
     part = _solid(fc, fwd)
     ok = part >= 0
     twin[fwd[ok]] = part[ok]
@@ -436,6 +467,17 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             sel = np.isin(groups[1], seen)
             hs, gs = groups[0][sel], groups[1][sel]
             cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty_twins(fc, hs)))
+            # What the rounds re-pair depends on ``seen`` only: the vertices of its edges, the
+            # corners there (the ones relabelled) and the edges near them (the ones checked)
+            # are passes over all corners, made once per growth of ``seen``, not per round.
+            vm = np.zeros(n_vertices, dtype=bool)
+            vm[src_of[hs]] = True
+            at_seen = np.flatnonzero(vm[src_of])
+            local = np.full(len(src_of), -1, dtype=np.int64)
+            local[at_seen] = np.arange(len(at_seen))
+            f0, k0 = np.divmod(groups[0], 3)
+            near = vm[src_of[groups[0]]] | vm[faces[f0, (k0 + 1) % 3]]
+            check_near = (groups[0][near], groups[1][near])
         if rnd < 2:
             choice[bad] += 1
         else:
@@ -443,13 +485,9 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         hs, ug, order, start, size = cyc
         at, partner = _match(order, start, size, choice[ug])
         twin[hs[at]] = hs[partner]
-        vm = np.zeros(n_vertices, dtype=bool)
-        vm[faces.ravel()[hs]] = True
-        lab = fan_labels(faces, twin, lab, np.flatnonzero(vm[src_of]))
+        _relabel_fans(twin, lab, at_seen, local)  # lab is this function's own array: in place
         # only edges at the relabelled vertices can have changed
-        f0, k0 = np.divmod(groups[0], 3)
-        near = vm[src_of[groups[0]]] | vm[faces[f0, (k0 + 1) % 3]]
-        check = (groups[0][near], groups[1][near])
+        check = check_near
     left = _crowded(faces, twin, lab, check)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))

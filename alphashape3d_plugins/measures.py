@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 
 from . import orient
 from ._geometry import cross
+from .delaunay import label_components
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
@@ -139,14 +140,10 @@ def _face_in_complex(table: Any, alpha: float) -> NDArray[np.bool_]:
 
 def _connected(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer]
                ) -> tuple[int, NDArray[np.int32]]:
-    """(count, label per node) of the undirected graph with links ``a[i] -- b[i]``."""
-    sparse, csgraph = _sparse()
-    idx = _index_dtype(n_nodes)
-    g = sparse.csr_matrix((np.ones(len(a), dtype=np.int8), (a.astype(idx, copy=False),
-                                                            b.astype(idx, copy=False))),
-                          shape=(n_nodes, n_nodes))
-    count, labels = csgraph.connected_components(g, directed=False)
-    return int(count), labels
+    """(count, label per node) of the undirected graph with links ``a[i] -- b[i]``: the
+    kernel's union-find (scipy.sparse without the kernel), labels as scipy's."""
+    count, labels, _ = label_components(n_nodes, a, b)
+    return count, labels
 
 
 def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
@@ -359,7 +356,7 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
     return orient.outward_flip(t.vertices[rows], t.tetrahedra[rows][ar, side],
                                t.opposite[rows][ar, side], spec.tetrahedra.vertices,
                                spec.tetrahedra.neighbors, spec.points,
-                               spec.tetrahedra.rho)
+                               spec.tetrahedra.rho, exact=spec.backend == "cgal")
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from .delaunay import FLAT_TOL, flat_cells, signed_volumes6
 from .mesh import half_edges
@@ -27,9 +25,11 @@ __all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
 
 def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
     """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``."""
-    pos = np.empty(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
-    for k in range(4):
-        pos[:, k] = np.argmax(cells == seq[:, k, None], axis=1)
+    pos = np.zeros(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
+    for k in range(4):  # column compares (as argmax of cells == seq[:, k], 3x faster)
+        s = seq[:, k]
+        for j in (1, 2, 3):
+            pos[:, k] += np.int8(j) * (cells[:, j] == s)
     odd = np.zeros(len(seq), dtype=bool)
     for i in range(4):
         for j in range(i + 1, 4):
@@ -138,7 +138,8 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
 def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
                  face_opposite: NDArray[np.int64], cells: NDArray[np.int64],
                  neighbors: NDArray[np.int64], points: NDArray[np.float64],
-                 rho: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
+                 rho: NDArray[np.float64] | None = None, *, exact: bool = False
+                 ) -> NDArray[np.bool_]:
     """True where a boundary face, as given, points *into* its solid cell (so it must be
     reversed to point out of the solid).
 
@@ -156,6 +157,10 @@ def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         Coordinates (used only to find flat cells, see :func:`cell_parity`).
     rho : ndarray of float64, shape (T,), optional
         Circumradii, to screen the cells cheaply (see :func:`cell_parity`).
+    exact : bool
+        Every cell is known to be positively oriented (an exact triangulation: the cgal
+        backend), so :func:`cell_parity` is all False and is skipped: the same result
+        without the determinant of every solid cell.
 
     Returns
     -------
@@ -163,6 +168,8 @@ def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         Exact for every face whose solid cell is not flat; work in proportion to ``F``.
     """
     into = faces_into(cells[face_cell], faces, face_opposite)
+    if exact:
+        return into
     return into ^ cell_parity(cells, neighbors, points, face_cell, rho)
 
 
@@ -185,6 +192,11 @@ def orient_sheets(faces: NDArray[np.int64], coords: NDArray[np.float64]) -> NDAr
     nf = len(faces)
     if nf == 0:
         return faces
+    # scipy.sparse on use (the singular sheets of the general mode only): ``import
+    # alphashape3d_plugins`` does not pay its 0.3 s (issue 14).
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
     order, starts, counts, src, dst = half_edges(faces, len(coords))
     two = starts[counts == 2]
     h1, h2 = order[two], order[two + 1]

@@ -296,6 +296,8 @@ nb::dict version() {
 
 }  // namespace
 
+void register_graph(nb::module_& m);  // the graph.hpp block at the end
+
 NB_MODULE(_kernel, m) {
   m.doc() =
       "CGAL kernel of alphashape3d_plugins: the 3D Delaunay triangulation and the "
@@ -420,4 +422,59 @@ ValueError
         "(CGAL side_of_bounded_sphere; filtered=True uses the kernel's filter first).");
   m.def("version", &version,
         "dict: CGAL version, whether TBB is used, and the thresholds of parallel=None.");
+  register_graph(m);
 }
+
+// ---- graph.hpp: connected components (label_components) ------------------------------------
+// (kept in one block at the end of the file; see graph.hpp)
+#include "graph.hpp"
+
+namespace {
+
+template <class I>
+using LinksIn = nb::ndarray<const I, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+template <class I>
+nb::tuple label_components_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b, bool roots) {
+  if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
+  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  if (a.shape(0) != b.shape(0)) throw std::invalid_argument("a and b: different lengths");
+  const std::int64_t m = std::int64_t(a.shape(0));
+  Buf<std::int32_t> parent(std::size_t(n_nodes), 0), label(std::size_t(n_nodes), 0);
+  Buf<std::int32_t> root(roots ? std::size_t(n_nodes) : 0, 0);
+  std::int64_t count;
+  {
+    nb::gil_scoped_release release;
+    count = as3d::label_components<I, std::int32_t>(n_nodes, a.data(), b.data(), m,
+                                                    parent.data(), label.data(),
+                                                    roots ? root.data() : nullptr);
+  }
+  if (roots) return nb::make_tuple(count, to_numpy(label), to_numpy(root));
+  return nb::make_tuple(count, to_numpy(label), nb::none());
+}
+
+}  // namespace
+
+// Registered from the module init above (a second NB_MODULE is not allowed): see
+// register_graph() at the end of NB_MODULE.
+void register_graph(nb::module_& m) {
+  const char* doc = R"doc(Connected components of the undirected graph on ``n_nodes`` nodes
+with links ``a[i] -- b[i]`` (1-D, C-contiguous, both int32 or both int64), by union-find.
+
+Returns ``(count, labels, roots)``: labels (n_nodes,) int32, the components ranked by their
+smallest node (the labels of ``scipy.sparse.csgraph.connected_components``); roots (n_nodes,)
+int32, the smallest node of each node's component, when ``roots=True``, else None. Releases
+the GIL.
+
+Raises
+------
+ValueError
+    A link with an end outside [0, n_nodes), mismatched lengths, n_nodes >= 2**31 - 1.
+)doc";
+  m.def("label_components", &label_components_py<std::int64_t>, "n_nodes"_a, "a"_a, "b"_a,
+        nb::kw_only(), "roots"_a = false, doc);
+  m.def("label_components", &label_components_py<std::int32_t>, "n_nodes"_a, "a"_a, "b"_a,
+        nb::kw_only(), "roots"_a = false);
+}
+// ---- end of the graph.hpp block --------------------------------------------------------------

@@ -1,0 +1,53 @@
+// graph.hpp -- connected components of an undirected graph given as a list of links, by
+// union-find (path halving, the smaller root wins): one pass over the links and one over the
+// nodes, no sort, no adjacency matrix.  The labels are the components ranked by their smallest
+// node, i.e. exactly the labels of scipy.sparse.csgraph.connected_components(directed=False).
+//
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace as3d {
+
+// parent[] is the caller's scratch of n entries (any content on entry).  label[] receives the
+// component of every node (0..count-1, ranked by smallest node); root[] (optional) the smallest
+// node of every node's component.  Links a[i] -- b[i] with both ends in [0, n), else throws.
+template <class I, class L>
+std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64_t m,
+                              L* parent, std::int32_t* label, L* root) {
+  for (std::int64_t v = 0; v < n; ++v) parent[v] = L(v);
+  auto find = [parent](L v) {
+    while (parent[v] != v) {
+      parent[v] = parent[parent[v]];
+      v = parent[v];
+    }
+    return v;
+  };
+  for (std::int64_t i = 0; i < m; ++i) {
+    const std::int64_t x = std::int64_t(a[i]), y = std::int64_t(b[i]);
+    if (x < 0 || x >= n || y < 0 || y >= n)
+      throw std::invalid_argument("link " + std::to_string(i) + " has a node outside [0, " +
+                                  std::to_string(n) + ")");
+    L rx = find(L(x)), ry = find(L(y));
+    if (rx == ry) continue;
+    if (rx < ry)
+      parent[ry] = rx;
+    else
+      parent[rx] = ry;
+  }
+  // Roots are the smallest nodes of their sets, so a node's root is labelled before it.
+  std::int64_t count = 0;
+  for (std::int64_t v = 0; v < n; ++v) {
+    const L r = find(L(v));
+    parent[v] = r;
+    label[v] = r == L(v) ? std::int32_t(count++) : label[r];
+    if (root) root[v] = r;
+  }
+  return count;
+}
+
+}  // namespace as3d

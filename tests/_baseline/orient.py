@@ -1,0 +1,227 @@
+"""Orientation of triangles against the cells of a tetrahedralization, arrays in, arrays out.
+
+A boundary face of a union of tetrahedra points out of its solid cell. That is read off the
+cell's vertex order (exact, no coordinates): :func:`faces_into` says whether a triangle with a
+given opposite vertex faces into a positively oriented cell. The cells' rows are positively
+oriented by the sign of their determinant, which is reliable except for *flat* cells (volume
+zero to rounding, scipy backend only), whose sign is noise: :func:`cell_parity` gives those the
+orientation consistent with their neighbours across shared faces (a combinatorial fact of the
+triangulation), so that every boundary face is oriented consistently with every other.
+
+:func:`orient_sheets` orients the faces of open sheets (the singular triangles of the general
+mode), where there is no cell to read an orientation from.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+from tests._baseline.delaunay import FLAT_TOL, flat_cells, signed_volumes6
+from tests._baseline.mesh import half_edges
+
+__all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
+
+
+def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``."""
+    pos = np.empty(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
+    for k in range(4):
+        pos[:, k] = np.argmax(cells == seq[:, k, None], axis=1)
+    odd = np.zeros(len(seq), dtype=bool)
+    for i in range(4):
+        for j in range(i + 1, 4):
+            odd ^= pos[:, i] > pos[:, j]
+    return odd
+
+
+def faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArray[np.int64]
+               ) -> NDArray[np.bool_]:
+    """True where the triangle ``(a, b, c)`` faces into its cell.
+
+    Parameters
+    ----------
+    cells : ndarray of int, shape (k, 4)
+        The cell of every triangle, positively oriented.
+    tri : ndarray of int, shape (k, 3)
+        Triangles, each a face of its cell.
+    opposite : ndarray of int, shape (k,)
+        The cell's vertex opposite the triangle.
+
+    Returns
+    -------
+    ndarray of bool, shape (k,)
+        True where ``(a, b, c, opposite)`` is an even permutation of the cell's row, i.e. the
+        normal ``(b - a) x (c - a)`` points to ``opposite``. Exact (no coordinates).
+    """
+    return ~_odd(cells, np.c_[tri, opposite])
+
+
+def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
+                points: NDArray[np.float64], which: NDArray[np.int64],
+                rho: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
+    """For the cells ``which``: True where the row's order is *negatively* oriented in the
+    triangulation's consistent orientation (only flat cells can be).
+
+    Non-flat cells are taken as positive (their determinant's sign is reliable). A flat cell
+    takes the orientation consistent with an already known neighbour across a shared face:
+    two cells sharing a face are consistently oriented when replacing the vertex opposite the
+    face in one row by the other cell's opposite vertex gives an odd permutation of the other
+    row. Rounds spread from non-flat cells into clusters of flat ones (a few rounds; work in
+    proportion to the flat cells met). A cluster with no non-flat neighbour keeps its rows.
+
+    Parameters
+    ----------
+    cells, neighbors : ndarray of int, shape (T, 4)
+        The tetrahedra (rows of ``points``) and the cell across the face opposite each vertex
+        (-1 on the hull).
+    points : ndarray of float64, shape (n, 3)
+    which : ndarray of int, shape (k,)
+        Rows of ``cells`` to answer for.
+    rho : ndarray of float64, shape (T,), optional
+        Circumradius of every cell: screens out the cells that cannot be flat cheaply.
+    """
+    which = np.asarray(which, dtype=np.int64)
+    if not len(which):
+        return np.zeros(0, dtype=bool)
+    # Cheap screen first: every edge of a cell is at most its circumdiameter, so a flat cell
+    # has |det| <= FLAT_TOL (2 rho)^3 with rho its circumradius (inf or huge when flat), and
+    # the full scale-free test runs on the few cells that pass the screen.
+    det6 = signed_volumes6(points, cells[which])
+    if rho is not None:
+        screen = ~(np.abs(det6) > FLAT_TOL * (2.0 * rho[which]) ** 3)
+    else:
+        screen = np.ones(len(which), dtype=bool)
+    if not screen.any():
+        return np.zeros(len(which), dtype=bool)
+    todo = np.unique(which[screen])
+    flat = flat_cells(points, cells[todo])
+    if not flat.any():
+        return np.zeros(len(which), dtype=bool)
+    # state: -1 not looked at, 0 / 1 known parity, 2 flat with unknown parity
+    known = np.full(len(cells), -1, dtype=np.int8)
+    known[todo] = np.where(flat, 2, 0)
+    unknown = todo[flat]
+    for _ in range(64):
+        if not len(unknown):
+            break
+        nb = neighbors[unknown]
+        look = np.unique(nb[nb >= 0])
+        look = look[known[look] == -1]
+        if len(look):
+            lf = flat_cells(points, cells[look])
+            known[look] = np.where(lf, 2, 0)
+            unknown = np.r_[unknown, look[lf]]
+            nb = neighbors[unknown]
+        ok = (nb >= 0) & np.isin(known[np.maximum(nb, 0)], (0, 1))
+        has = ok.any(axis=1)
+        if not has.any():
+            if not len(look):
+                break  # no progress: a flat cluster without non-flat neighbours
+            continue
+        u = unknown[has]
+        j = np.argmax(ok[has], axis=1)
+        w = nb[has, j]
+        # the vertex of w not in u
+        wv = cells[w]
+        outside = ~(wv[:, :, None] == cells[u][:, None, :]).any(axis=2)
+        other = wv[np.arange(len(w)), np.argmax(outside, axis=1)]
+        seq = cells[u].copy()
+        seq[np.arange(len(u)), j] = other
+        known[u] = (known[w] ^ ~_odd(wv, seq)).astype(np.int8)
+        unknown = unknown[~has]
+    return known[which] == 1
+
+
+def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
+                 face_opposite: NDArray[np.int64], cells: NDArray[np.int64],
+                 neighbors: NDArray[np.int64], points: NDArray[np.float64],
+                 rho: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
+    """True where a boundary face, as given, points *into* its solid cell (so it must be
+    reversed to point out of the solid).
+
+    Parameters
+    ----------
+    faces : ndarray of int, shape (F, 3)
+        Boundary triangles (rows of ``points``).
+    face_cell : ndarray of int, shape (F,)
+        The solid cell of each face (the one inside the shape).
+    face_opposite : ndarray of int, shape (F,)
+        That cell's vertex opposite the face.
+    cells, neighbors : ndarray of int, shape (T, 4)
+        All tetrahedra, positively oriented, and their neighbours (-1 on the hull).
+    points : ndarray of float64, shape (n, 3)
+        Coordinates (used only to find flat cells, see :func:`cell_parity`).
+    rho : ndarray of float64, shape (T,), optional
+        Circumradii, to screen the cells cheaply (see :func:`cell_parity`).
+
+    Returns
+    -------
+    ndarray of bool, shape (F,)
+        Exact for every face whose solid cell is not flat; work in proportion to ``F``.
+    """
+    into = faces_into(cells[face_cell], faces, face_opposite)
+    return into ^ cell_parity(cells, neighbors, points, face_cell, rho)
+
+
+def orient_sheets(faces: NDArray[np.int64], coords: NDArray[np.float64]) -> NDArray[np.int64]:
+    """Orient faces consistently across edges shared by exactly two of them, per connected
+    sheet (a spanning tree from each sheet, parities by pointer jumping); each sheet is then
+    turned so that its normals point away from its centroid on balance (outward when closed).
+
+    Parameters
+    ----------
+    faces : ndarray of int, shape (F, 3)
+        Rows of ``coords``.
+    coords : ndarray of float64, shape (n, 3)
+
+    Returns
+    -------
+    ndarray of int64, shape (F, 3)
+        The faces, some with two vertices swapped.
+    """
+    nf = len(faces)
+    if nf == 0:
+        return faces
+    order, starts, counts, src, dst = half_edges(faces, len(coords))
+    two = starts[counts == 2]
+    h1, h2 = order[two], order[two + 1]
+    f1, f2 = h1 // 3, h2 // 3
+    flip = (src[h1] == src[h2]).astype(np.int8)  # same direction: one of them must turn
+    g = coo_matrix((flip + 1, (f1, f2)), shape=(nf + 1, nf + 1)).tocsr()
+    g = g + g.T
+    n_sheets, sheet = connected_components(g[:nf, :nf], directed=False)
+    reps = np.unique(sheet[:nf], return_index=True)[1]
+    root = nf
+    g = g.tolil()
+    g[root, reps] = 1
+    g[reps, root] = 1
+    g = g.tocsr()
+    _, pred = breadth_first_order(g, root, directed=False, return_predecessors=True)
+    nodes = np.arange(nf)
+    par = pred[:nf]
+    rel = np.asarray(g[nodes, np.maximum(par, 0)]).ravel().astype(np.int8) - 1
+    rel[par == root] = 0
+    acc = rel.copy()
+    anc = np.where(par == root, root, par)
+    acc = np.r_[acc, 0]
+    anc = np.r_[anc, root]
+    while (anc[:nf] != root).any():
+        acc = acc ^ acc[anc]
+        anc = anc[anc]
+    out = np.array(faces, dtype=np.int64, copy=True)
+    turn = acc[:nf].astype(bool)
+    out[turn] = out[turn][:, [0, 2, 1]]
+    # Each sheet: normals away from its centroid on balance.
+    p = coords[out]
+    cen = np.zeros((n_sheets, 3))
+    np.add.at(cen, sheet, p.mean(axis=1))
+    cen /= np.bincount(sheet, minlength=n_sheets)[:, None]
+    rel_p = p - cen[sheet][:, None, :]
+    signed = np.einsum("ij,ij->i", np.cross(rel_p[:, 1], rel_p[:, 2]), rel_p[:, 0])
+    sheet_sign = np.bincount(sheet, weights=signed, minlength=n_sheets)
+    turn = sheet_sign[sheet] < 0
+    out[turn] = out[turn][:, [0, 2, 1]]
+    return out

@@ -1,0 +1,169 @@
+"""Issue 14 (mesh and measures at one alpha): the faster code gives the old results, bit for bit.
+
+The old modules are kept verbatim in ``tests/_baseline`` (commit 0c7f060). Each cloud is
+triangulated twice (the measures cache per spectrum, so old and new must not share one) on
+both backends; meshes are compared array by array (faces, vertex order, classes, alphas,
+components), measures value by value, and the manifold and volume invariants are checked on
+the new meshes. The compiled union-find and its scipy fallback are compared as well.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from alphashape3d_plugins import AlphaSpectrum, delaunay, manifold, measures
+from alphashape3d_plugins.mesh import mesh_topology
+
+from ._baseline import boundary as old_boundary
+from ._baseline import manifold as old_manifold
+from ._baseline import measures as old_measures
+from ._baseline import mesh as old_mesh
+from .conftest import BACKENDS
+from .helpers import fibonacci_sphere
+
+
+def _two_blobs(n: int) -> np.ndarray:
+    """Two clusters that touch: many pinched vertices and crowded edges at small alphas."""
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(n // 2, 3)) * 0.3
+    b = rng.normal(size=(n - n // 2, 3)) * 0.3 + np.array([0.9, 0.0, 0.0])
+    return np.r_[a, b]
+
+
+def _grid(k: int) -> np.ndarray:
+    """A regular grid: cospherical everywhere (flat cells for qhull's tie-break)."""
+    g = np.arange(k, dtype=float)
+    return np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+
+
+CLOUDS = {
+    "cube": lambda: np.random.default_rng(0).random((2500, 3)),
+    "sphere": lambda: fibonacci_sphere(1500) + 1e-3 * np.random.default_rng(1).random((1500, 3)),
+    "blobs": lambda: _two_blobs(2000),
+    "grid": lambda: _grid(7),
+}
+QUANTILES = (0.15, 0.4, 0.6, 0.85)
+
+
+def _pair(kind: str, backend: str) -> tuple[AlphaSpectrum, AlphaSpectrum, list[float]]:
+    pts = CLOUDS[kind]()
+    new, old = AlphaSpectrum(pts, backend=backend), AlphaSpectrum(pts, backend=backend)
+    rho = new.tetrahedra.rho[np.isfinite(new.tetrahedra.rho)]
+    alphas = sorted({float(np.quantile(rho, q)) for q in QUANTILES})
+    return new, old, alphas
+
+
+FIELDS = ("vertices", "faces", "vertex_ids", "face_class", "face_alpha", "face_component",
+          "vertex_component")
+
+
+@pytest.mark.parametrize("kind", sorted(CLOUDS))
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_meshes_equal_old(kind: str, backend: str) -> None:
+    new, old, alphas = _pair(kind, backend)
+    for alpha in alphas:
+        for mode in ("regularized", "general"):
+            for mf in (True, False):
+                a = new.at(alpha).mesh(mode=mode, manifold=mf)
+                b = old_boundary.boundary_mesh(old.at(alpha), mode=mode, manifold=mf)
+                for name in FIELDS:
+                    np.testing.assert_array_equal(getattr(a, name), getattr(b, name),
+                                                  err_msg=f"{name} at {alpha} {mode} {mf}")
+                assert a.topology == old_mesh.mesh_topology(b.faces, b.n_vertices)
+                # faces as sets and orientation: the same rows, so the same set and the
+                # same cyclic order; the invariants on the manifold regular mesh:
+                if mode == "regularized" and mf and a.n_faces:
+                    assert a.is_watertight and a.is_manifold and a.is_winding_consistent, kind
+                    shape = new.at(alpha)
+                    assert a.volume == pytest.approx(shape.volume, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["cube", "blobs", "grid"])
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_measures_equal_old(kind: str, backend: str) -> None:
+    new, old, alphas = _pair(kind, backend)
+    for alpha in alphas:
+        s, t = new.at(alpha), old.at(alpha)
+        np.testing.assert_array_equal(measures.components(s), old_measures.components(t))
+        assert measures.betti(s) == old_measures.betti(t)
+        assert measures.euler_characteristic(s) == old_measures.euler_characteristic(t)
+        c1, l1 = measures.solid_components(s)
+        c2, l2 = old_measures.solid_components(t)
+        assert c1 == c2
+        np.testing.assert_array_equal(l1, l2)
+        assert measures.triangle_area(s, 2) == old_measures.triangle_area(t, 2)
+        n1, m1 = measures.surface_normals(s)
+        n2, m2 = old_measures.surface_normals(t)
+        np.testing.assert_array_equal(n1, n2)
+        np.testing.assert_array_equal(m1, m2)
+    assert measures.optimal_alpha(new) == old_measures.optimal_alpha(old)
+    grid = np.linspace(min(alphas) / 2, max(alphas) * 2, 25)
+    np.testing.assert_array_equal(measures.betti_curve(new, grid),
+                                  old_measures.betti_curve(old, grid))
+    np.testing.assert_array_equal(measures.components_curve(new, grid),
+                                  old_measures.components_curve(old, grid))
+
+
+def test_fallback_without_kernel_equal(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without the compiled union-find (scipy.sparse and pointer doubling): the same meshes."""
+    new, old, alphas = _pair("blobs", "scipy")
+    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    for alpha in alphas:
+        a = new.at(alpha).mesh()
+        b = old_boundary.boundary_mesh(old.at(alpha))
+        for name in FIELDS:
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+        np.testing.assert_array_equal(new.at(alpha).components, old.at(alpha).components)
+
+
+@pytest.mark.skipif(delaunay._kernel_graph() is None, reason="kernel without label_components")
+@pytest.mark.parametrize("dtype", [np.int32, np.int64])
+def test_label_components_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch, dtype: type) -> None:
+    rng = np.random.default_rng(7)
+    n = 5000
+    a = rng.integers(0, n, 4000).astype(dtype)
+    b = rng.integers(0, n, 4000).astype(dtype)
+    got = delaunay.label_components(n, a, b, roots=True)
+    kernel = delaunay._kernel_graph()
+    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    want = delaunay.label_components(n, a, b, roots=True)
+    assert got[0] == want[0]
+    np.testing.assert_array_equal(got[1], want[1])
+    np.testing.assert_array_equal(got[2], want[2])
+    assert got[1].dtype == np.int32
+    # empty graph, no links
+    c, lab, _ = delaunay.label_components(3, a[:0], b[:0])
+    assert c == 3 and list(lab) == [0, 1, 2]
+    with pytest.raises(ValueError):
+        kernel.label_components(3, np.array([0, 5]), np.array([1, 2]))
+
+
+def test_fan_labels_union_find_is_pointer_doubling() -> None:
+    """Orbits by union-find (a permutation) = the old pointer doubling, full and partial."""
+    rng = np.random.default_rng(5)
+    nf = 300
+    faces = rng.integers(0, 50, (nf, 3))
+    h = rng.permutation(3 * nf)
+    twin = np.empty(3 * nf, dtype=np.int64)
+    twin[h[0::2]], twin[h[1::2]] = h[1::2], h[0::2]  # an involution
+    np.testing.assert_array_equal(manifold.fan_labels(faces, twin),
+                                  old_manifold.fan_labels(faces, twin))
+    lab = manifold.fan_labels(faces, twin)
+    corners = np.flatnonzero(np.isin(lab, lab[:40]))  # whole orbits: a closed set
+    twin2 = twin.copy()
+    np.testing.assert_array_equal(manifold.fan_labels(faces, twin2, lab, corners),
+                                  old_manifold.fan_labels(faces, twin2, lab, corners))
+    broken = twin.copy()
+    broken[:10] = 0  # not a permutation: the pointer-doubling path, as before
+    np.testing.assert_array_equal(manifold.fan_labels(faces, broken),
+                                  old_manifold.fan_labels(faces, broken))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_mesh_topology_equal_old(backend: str) -> None:
+    spec = AlphaSpectrum(_two_blobs(1500), backend=backend)
+    for q in (0.2, 0.5):
+        m = spec.at(float(np.quantile(spec.tetrahedra.rho, q))).mesh(manifold=False)
+        assert mesh_topology(m.faces, m.n_vertices) == old_mesh.mesh_topology(m.faces,
+                                                                            m.n_vertices)
