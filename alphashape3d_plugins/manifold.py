@@ -264,6 +264,31 @@ def _relabel_fans(twin: NDArray[np.int64], lab: NDArray[np.int64],
     lab[slice(None) if corners is None else corners] = cur
 
 
+def _ranges(lo: NDArray[np.int64], hi: NDArray[np.int64]) -> NDArray[np.int64]:
+    """``np.r_[lo[0]:hi[0], lo[1]:hi[1], ...]`` without a loop."""
+    n = hi - lo
+    total = int(n.sum())
+    if not total:
+        return np.zeros(0, dtype=np.int64)
+    starts = np.repeat(lo - np.r_[0, np.cumsum(n)[:-1]], n)
+    return starts + np.arange(total, dtype=np.int64)
+
+
+def _relabel_closed(twin: NDArray[np.int64], lab: NDArray[np.int64],
+                    corners: NDArray[np.int64], fallback: NDArray[np.int64],
+                    local: NDArray[np.int64]) -> None:
+    """Relabel the fans of ``corners`` (sorted, all corners at some vertices) when the set is
+    closed under "next corner around the vertex" (always, for a consistent table: the orbits
+    are then the same as within any larger closed set); else the whole ``fallback`` set."""
+    t = twin[corners]
+    nxt = 3 * (t // 3) + (t % 3 + 1) % 3
+    pos = np.minimum(np.searchsorted(corners, nxt), max(len(corners) - 1, 0))
+    if len(corners) and np.array_equal(corners[pos], nxt):
+        _relabel_fans(twin, lab, corners)
+    else:
+        _relabel_fans(twin, lab, fallback, local)
+
+
 def _keep_fans_at_their_vertex(corner_vertex: NDArray[np.int64], lab: NDArray[np.int64],
                                n_vertices: int) -> NDArray[np.int64]:
     """Fans must not leave their vertex. A table that is not a consistent complex around a
@@ -467,17 +492,22 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             sel = np.isin(groups[1], seen)
             hs, gs = groups[0][sel], groups[1][sel]
             cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty_twins(fc, hs)))
-            # What the rounds re-pair depends on ``seen`` only: the vertices of its edges, the
-            # corners there (the ones relabelled) and the edges near them (the ones checked)
-            # are passes over all corners, made once per growth of ``seen``, not per round.
+            cyc_gs = gs
+            # What the rounds touch lies at the vertices of ``seen``: its corners (grouped by
+            # vertex, to pick those of a few vertices) and the edges near them are passes over
+            # all corners, made once per growth of ``seen``, not per round.
             vm = np.zeros(n_vertices, dtype=bool)
             vm[src_of[hs]] = True
             at_seen = np.flatnonzero(vm[src_of])
             local = np.full(len(src_of), -1, dtype=np.int64)
             local[at_seen] = np.arange(len(at_seen))
+            by_vertex = at_seen[np.argsort(src_of[at_seen], kind="stable")]
+            by_vertex_v = src_of[by_vertex]
             f0, k0 = np.divmod(groups[0], 3)
             near = vm[src_of[groups[0]]] | vm[faces[f0, (k0 + 1) % 3]]
             check_near = (groups[0][near], groups[1][near])
+            nf0, nk0 = np.divmod(check_near[0], 3)
+            near_ends = (src_of[check_near[0]], faces[nf0, (nk0 + 1) % 3])
         if rnd < 2:
             choice[bad] += 1
         else:
@@ -485,9 +515,19 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         hs, ug, order, start, size = cyc
         at, partner = _match(order, start, size, choice[ug])
         twin[hs[at]] = hs[partner]
-        _relabel_fans(twin, lab, at_seen, local)  # lab is this function's own array: in place
-        # only edges at the relabelled vertices can have changed
-        check = check_near
+        # Only the bad edges changed their pairing (every other edge of ``seen`` is matched
+        # as before): relabel the fans at their vertices only, and check the edges there
+        # (the others keep their labels, so their verdict; lab is this function's own array,
+        # relabelled in place). The same labels and verdicts as relabelling all of ``seen``.
+        moved = np.unique(src_of[hs[np.isin(cyc_gs, bad)]])
+        lo = np.searchsorted(by_vertex_v, moved, side="left")
+        hi = np.searchsorted(by_vertex_v, moved, side="right")
+        corners = np.sort(by_vertex[_ranges(lo, hi)])
+        _relabel_closed(twin, lab, corners, at_seen, local)
+        vmoved = np.zeros(n_vertices, dtype=bool)
+        vmoved[moved] = True
+        pick = vmoved[near_ends[0]] | vmoved[near_ends[1]]
+        check = (check_near[0][pick], check_near[1][pick])
     left = _crowded(faces, twin, lab, check)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))

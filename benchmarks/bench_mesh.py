@@ -13,8 +13,9 @@ manifold, volume = shape volume) outside the timings.
     python benchmarks/bench_mesh.py --n 1e6 --kind sphere --backend cgal
 
 Targets: mesh(manifold=True) <= 0.25x the spectrum, mesh(manifold=False) <= 0.1x.
-``--impl old`` times ``alphashape3d_plugins._old_mesh.boundary_mesh`` instead, when such a
-module (an older mesh.py, for before/after tables) is present.
+``--impl old new`` times the modules before issue 14 (``tests/_baseline``, with their own
+component labels) and the package's on the same spectrum, alternating, and says whether the
+meshes are identical.
 """
 
 from __future__ import annotations
@@ -33,50 +34,69 @@ import numpy as np
 from clouds import cloud  # benchmarks/clouds.py (the script's folder is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT))  # the package, and tests/_baseline for --impl old
 
 
 
-def run_one(kind: str, n: int, backend: str, impl: str) -> dict:
+def _mesh_fn(impl: str):
+    """``(shape, manifold) -> mesh`` of the implementation: ``new`` (the package), ``old``
+    (tests/_baseline: the modules before issue 14, whose component labels came from the old
+    measures too)."""
+    if impl == "new":
+        return lambda shape, manifold: shape.mesh(manifold=manifold)
+    old_boundary = importlib.import_module("tests._baseline.boundary")
+    old_measures = importlib.import_module("tests._baseline.measures")
+
+    def old(shape, manifold):
+        if "components" not in shape.__dict__:
+            shape.__dict__["components"] = old_measures.components(shape)
+        return old_boundary.boundary_mesh(shape, manifold=manifold)
+    return old
+
+
+def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
     warnings.simplefilter("ignore")
     from alphashape3d_plugins import AlphaSpectrum
 
-    mesh_fn = None
-    if impl == "old":
-        mesh_fn = importlib.import_module("alphashape3d_plugins._old_mesh").boundary_mesh
     pts = cloud(kind, n)
-    out: dict = {"kind": kind, "n": n, "backend": backend, "impl": impl}
+    out: dict = {"kind": kind, "n": n, "backend": backend, "impls": impls}
     t = time.perf_counter()
     spec = AlphaSpectrum(pts, backend=backend)
     out["spectrum_s"] = time.perf_counter() - t
     alpha = float(np.quantile(spec.tetrahedra.rho, 0.6))
     out["alpha"] = alpha
     meshes = {}
+    fns = {impl: _mesh_fn(impl) for impl in impls}
+    # Fresh shapes and an empty per-spectrum measure cache: each time includes the
+    # classification and the component labels a mesh needs. Implementations alternate.
     for manifold in (True, False):
-        shape = spec.at(alpha)
-        t = time.perf_counter()
-        if mesh_fn is None:
-            mesh = shape.mesh(manifold=manifold)
-        else:
-            mesh = mesh_fn(shape, manifold=manifold)
         key = "manifold" if manifold else "raw"
-        out[f"mesh_{key}_s"] = time.perf_counter() - t
-        out[f"ratio_{key}"] = out[f"mesh_{key}_s"] / out["spectrum_s"]
-        meshes[key] = (mesh, shape)
+        for impl, fn in fns.items():
+            spec.__dict__.pop("_measure_cache", None)
+            shape = spec.at(alpha)
+            t = time.perf_counter()
+            mesh = fn(shape, manifold)
+            out[f"{impl}_mesh_{key}_s"] = time.perf_counter() - t
+            out[f"{impl}_ratio_{key}"] = out[f"{impl}_mesh_{key}_s"] / out["spectrum_s"]
+            if manifold:
+                meshes[impl] = (mesh, shape)
     # The same on a shape whose states and component labels are already computed (passes
     # over the whole spectrum that at(alpha) and the measures share): the mesh's own work.
     for manifold in (True, False):
-        shape = spec.at(alpha)
-        _ = (shape.triangles.state, shape.tetrahedra.state, shape.components)
-        t = time.perf_counter()
-        if mesh_fn is None:
-            shape.mesh(manifold=manifold)
-        else:
-            mesh_fn(shape, manifold=manifold)
         key = "manifold" if manifold else "raw"
-        out[f"own_{key}_s"] = time.perf_counter() - t
-        out[f"own_ratio_{key}"] = out[f"own_{key}_s"] / out["spectrum_s"]
-    mesh, shape = meshes["manifold"]
+        for impl, fn in fns.items():
+            shape = spec.at(alpha)
+            _ = (shape.triangles.state, shape.tetrahedra.state, shape.components)
+            t = time.perf_counter()
+            fn(shape, manifold)
+            out[f"{impl}_own_{key}_s"] = time.perf_counter() - t
+            out[f"{impl}_own_ratio_{key}"] = out[f"{impl}_own_{key}_s"] / out["spectrum_s"]
+    mesh, shape = meshes[impls[-1]]
+    if len(impls) > 1:
+        ref = meshes[impls[0]][0]
+        out["same_as_" + impls[0]] = bool(
+            np.array_equal(mesh.faces, ref.faces) and np.array_equal(mesh.vertex_ids,
+                                                                     ref.vertex_ids))
     out["faces"] = mesh.n_faces
     topo = mesh.topology
     out["non_manifold_edges"] = topo["non_manifold_edges"]
@@ -93,7 +113,9 @@ def main() -> None:
     ap.add_argument("--n", nargs="+", type=float, default=[1e5])
     ap.add_argument("--kind", nargs="+", default=["cube"])
     ap.add_argument("--backend", default="cgal", choices=["scipy", "cgal"])
-    ap.add_argument("--impl", default="new", choices=["new", "old"])
+    ap.add_argument("--impl", nargs="+", default=["new"], choices=["new", "old"],
+                    help="old: tests/_baseline (the modules before issue 14); 'old new' "
+                         "times both on the same spectrum, alternating")
     ap.add_argument("--json", type=Path)
     ap.add_argument("--one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -104,24 +126,29 @@ def main() -> None:
     rows = []
     for kind in args.kind:
         for n in (int(x) for x in args.n):
-            cmd = [sys.executable, __file__, "--backend", args.backend, "--impl", args.impl,
+            cmd = [sys.executable, __file__, "--backend", args.backend, "--impl", *args.impl,
                    "--one", kind, str(n)]
             line = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
             rows.append(json.loads(line.strip().splitlines()[-1]))
-    print(f"backend: {args.backend}, implementation: {args.impl}\n")
-    print("| cloud | n | spectrum s | faces | mesh() s | / spectrum | mesh(manifold=False) s "
-          "| / spectrum | own work: mesh() / spectrum | own: manifold=False / spectrum "
-          "| closed, oriented, manifold | volume rel. error | peak MB |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print(f"backend: {args.backend}; ratios to the spectrum of the same run\n")
+    print("| cloud | n | spectrum s | faces | impl | mesh() s | / spectrum "
+          "| mesh(manifold=False) s | / spectrum | own work: mesh() / spectrum "
+          "| own: manifold=False / spectrum | closed, oriented, manifold | volume rel. error "
+          "| peak MB |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['kind']} | {r['n']:.0e} | {r['spectrum_s']:.2f} | {r['faces']} | "
-              f"{r['mesh_manifold_s']:.3f} | {r['ratio_manifold']:.3f} | "
-              f"{r['mesh_raw_s']:.3f} | {r['ratio_raw']:.3f} | "
-              f"{r.get('own_ratio_manifold', float('nan')):.3f} | "
-              f"{r.get('own_ratio_raw', float('nan')):.3f} | "
-              f"{r['closed_oriented_manifold']} ({r['non_manifold_edges']} edges, "
-              f"{r['non_manifold_vertices']} vertices) | {r['volume_rel_err']:.1e} | "
-              f"{r['peak_mb']:.0f} |")
+        for impl in r["impls"]:
+            print(f"| {r['kind']} | {r['n']:.0e} | {r['spectrum_s']:.2f} | {r['faces']} | "
+                  f"{impl} | {r[impl + '_mesh_manifold_s']:.3f} | "
+                  f"{r[impl + '_ratio_manifold']:.3f} | {r[impl + '_mesh_raw_s']:.3f} | "
+                  f"{r[impl + '_ratio_raw']:.3f} | {r[impl + '_own_ratio_manifold']:.3f} | "
+                  f"{r[impl + '_own_ratio_raw']:.3f} | "
+                  f"{r['closed_oriented_manifold']} ({r['non_manifold_edges']} edges, "
+                  f"{r['non_manifold_vertices']} vertices) | {r['volume_rel_err']:.1e} | "
+                  f"{r['peak_mb']:.0f} |")
+        for k, v in r.items():
+            if k.startswith("same_as_"):
+                print(f"\n{r['kind']} {r['n']:.0e}: new mesh identical to {k[8:]}: {v}")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
 
