@@ -23,7 +23,7 @@ from ._geometry import cross, dot
 from .tolerances import TOL
 
 __all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE",
-           "label_components"]
+           "label_components", "kruskal_forest"]
 
 #: |det| below this times the product of the three edge lengths at vertex 0 means "flat".
 FLAT_TOL = TOL.flat
@@ -166,3 +166,20 @@ def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
         return int(count), labels, None
     first = np.unique(labels, return_index=True)[1]  # labels rank components by smallest node
     return int(count), labels, first[labels]
+
+
+def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
+                   order: NDArray[np.int64]) -> NDArray[np.bool_] | None:
+    """Kruskal's spanning forest by the compiled kernel: the links ``a[i] -- b[i]`` taken in
+    the sequence ``order`` (an argsort by weight), True for those that join two components;
+    None when the kernel is not built (or predates ``spanning_forest``): the caller then uses
+    scipy's ``minimum_spanning_tree``."""
+    k = _kernel_graph()
+    if k is None or not hasattr(k, "spanning_forest") or n_nodes >= 2**31 - 1:
+        return None
+    order = np.ascontiguousarray(order, dtype=np.int64)
+    if a.dtype == np.int32 and b.dtype == np.int32:
+        return np.asarray(k.spanning_forest(int(n_nodes), np.ascontiguousarray(a),
+                                            np.ascontiguousarray(b), order))
+    return np.asarray(k.spanning_forest(int(n_nodes), np.ascontiguousarray(a, dtype=np.int64),
+                                        np.ascontiguousarray(b, dtype=np.int64), order))

@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from . import orient
 from ._geometry import cross
-from .delaunay import label_components
+from .delaunay import kruskal_forest, label_components
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
@@ -157,20 +157,29 @@ def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
     """
     if len(a) == 0:
         return np.empty(0), a[:0], b[:0]
-    sparse, csgraph = _sparse()
     sign = -1.0 if descending else 1.0
-    if np.isfinite(w).all() and (w > 0).all():
+    idx = _index_dtype(n_nodes)
+    ranked = np.argsort(sign * w, kind="stable")
+    keep = kruskal_forest(n_nodes, a, b, ranked)
+    if keep is not None:
+        # The kernel's Kruskal (one union-find pass in weight order, no matrix): a forest
+        # with the same sorted weights and the same components below every alpha.
+        sel = np.flatnonzero(keep)
+        picked = w[sel]
+        order = np.argsort(picked, kind="stable")
+        sel = sel[order]
+        return picked[order], a[sel].astype(idx), b[sel].astype(idx)
+    sparse, csgraph = _sparse()  # without the kernel: scipy's minimum_spanning_tree
+    exact = bool(np.isfinite(w).all() and (w > 0).all())
+    if exact:
         data = sign * w  # exact; zero would be "no link" to scipy
-        ranked = None
     else:  # positive tie-free stand-ins in Kruskal order
-        ranked = np.argsort(sign * w, kind="stable")
         data = np.empty(len(w))
         data[ranked] = np.arange(1.0, len(w) + 1.0)
-    idx = _index_dtype(n_nodes)
     g = sparse.csr_matrix((data, (a.astype(idx, copy=False), b.astype(idx, copy=False))),
                           shape=(n_nodes, n_nodes))
     tree = csgraph.minimum_spanning_tree(g).tocoo()
-    picked = sign * tree.data if ranked is None else w[ranked[tree.data.astype(np.int64) - 1]]
+    picked = sign * tree.data if exact else w[ranked[tree.data.astype(np.int64) - 1]]
     order = np.argsort(picked, kind="stable")
     return picked[order], tree.row[order].astype(idx), tree.col[order].astype(idx)
 

@@ -115,6 +115,10 @@ def test_fallback_without_kernel_equal(monkeypatch: pytest.MonkeyPatch) -> None:
         for name in FIELDS:
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
         np.testing.assert_array_equal(new.at(alpha).components, old.at(alpha).components)
+    grid = np.linspace(min(alphas) / 2, max(alphas) * 2, 12)
+    np.testing.assert_array_equal(measures.betti_curve(new, grid),
+                                  old_measures.betti_curve(old, grid))
+    assert measures.optimal_alpha(new) == old_measures.optimal_alpha(old)
 
 
 @pytest.mark.skipif(delaunay._kernel_graph() is None, reason="kernel without label_components")
@@ -137,6 +141,30 @@ def test_label_components_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch, dtype
     assert c == 3 and list(lab) == [0, 1, 2]
     with pytest.raises(ValueError):
         kernel.label_components(3, np.array([0, 5]), np.array([1, 2]))
+
+
+@pytest.mark.parametrize("descending", [False, True])
+def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
+                                         descending: bool) -> None:
+    """Kruskal in the kernel and scipy's minimum_spanning_tree: the same sorted weights and
+    the same components below every weight (ties, infinities and zeros included)."""
+    rng = np.random.default_rng(11)
+    n = 400
+    pairs = np.unique(np.sort(rng.integers(0, n, (1500, 2)), axis=1), axis=0)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    a, b = pairs[:, 0], pairs[:, 1]
+    w = rng.integers(0, 50, len(a)).astype(float)  # many ties, zeros
+    w[::37] = np.inf
+    got = measures._spanning_forest(n, a, b, w, descending=descending)
+    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    want = measures._spanning_forest(n, a, b, w, descending=descending)
+    np.testing.assert_array_equal(got[0], want[0])
+    for cut in np.unique(w):
+        k1 = int(np.searchsorted(got[0], cut))
+        k2 = int(np.searchsorted(want[0], cut))
+        np.testing.assert_array_equal(delaunay.label_components(n, got[1][:k1], got[2][:k1])[1],
+                                      delaunay.label_components(n, want[1][:k2],
+                                                                want[2][:k2])[1])
 
 
 def test_fan_labels_union_find_is_pointer_doubling() -> None:

@@ -454,6 +454,26 @@ nb::tuple label_components_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b, 
   return nb::make_tuple(count, to_numpy(label), nb::none());
 }
 
+template <class I>
+NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b,
+                                 LinksIn<std::int64_t> order) {
+  if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
+  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  if (a.shape(0) != b.shape(0) || a.shape(0) != order.shape(0))
+    throw std::invalid_argument("a, b and order: different lengths");
+  const std::int64_t m = std::int64_t(a.shape(0));
+  Buf<std::int32_t> parent(std::size_t(n_nodes), 0);
+  Buf<bool> keep(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    as3d::spanning_forest<I, std::int64_t, std::int32_t>(n_nodes, a.data(), b.data(), m,
+                                                         order.data(), parent.data(),
+                                                         keep.data());
+  }
+  return to_numpy(keep);
+}
+
 }  // namespace
 
 // Registered from the module init above (a second NB_MODULE is not allowed): see
@@ -476,5 +496,19 @@ ValueError
         nb::kw_only(), "roots"_a = false, doc);
   m.def("label_components", &label_components_py<std::int32_t>, "n_nodes"_a, "a"_a, "b"_a,
         nb::kw_only(), "roots"_a = false);
+  const char* doc_forest = R"doc(Kruskal's spanning forest: the links ``a[i] -- b[i]`` taken in
+the sequence ``order`` (int64, a permutation of the link indices, e.g. an argsort by weight),
+each kept when it joins two components. Returns keep (m,) bool, indexed like ``a``: a minimum
+spanning forest for weights that ``order`` sorts ascending. Releases the GIL.
+
+Raises
+------
+ValueError
+    Mismatched lengths, an order entry or link end out of range, n_nodes >= 2**31 - 1.
+)doc";
+  m.def("spanning_forest", &spanning_forest_py<std::int64_t>, "n_nodes"_a, "a"_a, "b"_a,
+        "order"_a, doc_forest);
+  m.def("spanning_forest", &spanning_forest_py<std::int32_t>, "n_nodes"_a, "a"_a, "b"_a,
+        "order"_a);
 }
 // ---- end of the graph.hpp block --------------------------------------------------------------

@@ -1,7 +1,8 @@
 // graph.hpp -- connected components of an undirected graph given as a list of links, by
 // union-find (path halving, the smaller root wins): one pass over the links and one over the
 // nodes, no sort, no adjacency matrix.  The labels are the components ranked by their smallest
-// node, i.e. exactly the labels of scipy.sparse.csgraph.connected_components(directed=False).
+// node, i.e. exactly the labels of scipy.sparse.csgraph.connected_components(directed=False);
+// and Kruskal's spanning forest over links in a given order.
 //
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
@@ -48,6 +49,39 @@ std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64
     if (root) root[v] = r;
   }
   return count;
+}
+
+// Kruskal: the links taken in the sequence order[0], order[1], ... (the caller sorts them by
+// weight); keep[i] is set for the links that join two components (a spanning forest, minimum
+// for the order's weights).  parent[] is scratch of n entries.
+template <class I, class O, class L>
+void spanning_forest(std::int64_t n, const I* a, const I* b, std::int64_t m, const O* order,
+                     L* parent, bool* keep) {
+  for (std::int64_t v = 0; v < n; ++v) parent[v] = L(v);
+  for (std::int64_t i = 0; i < m; ++i) keep[i] = false;
+  auto find = [parent](L v) {
+    while (parent[v] != v) {
+      parent[v] = parent[parent[v]];
+      v = parent[v];
+    }
+    return v;
+  };
+  for (std::int64_t s = 0; s < m; ++s) {
+    const std::int64_t i = std::int64_t(order[s]);
+    if (i < 0 || i >= m)
+      throw std::invalid_argument("order[" + std::to_string(s) + "] is not a link index");
+    const std::int64_t x = std::int64_t(a[i]), y = std::int64_t(b[i]);
+    if (x < 0 || x >= n || y < 0 || y >= n)
+      throw std::invalid_argument("link " + std::to_string(i) + " has a node outside [0, " +
+                                  std::to_string(n) + ")");
+    L rx = find(L(x)), ry = find(L(y));
+    if (rx == ry) continue;
+    if (rx < ry)
+      parent[ry] = rx;
+    else
+      parent[rx] = ry;
+    keep[i] = true;
+  }
 }
 
 }  // namespace as3d
