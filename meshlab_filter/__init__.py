@@ -23,9 +23,11 @@ MeshLab's GUI and ``.mlx`` scripts cannot call these (pymeshlab loads compiled p
 differ from MeshLab's own filter: ``docs/defaults.md``.
 """
 
+from typing import Any
+
+from . import filters as _filters
 from .filters import (
     FILTERING,
-    AlphaShapeFilterError,
     absolute_alpha,
     clear_cache,
     compute_alphashape3d_classification,
@@ -43,3 +45,11 @@ __all__ = [
     "absolute_alpha", "AlphaShapeFilterError", "clear_cache", "require_pymeshlab",
     "print_parameters", "FILTERING",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """``AlphaShapeFilterError`` subclasses ``pymeshlab.PyMeshLabException``: it is made, and
+    pymeshlab imported, on first use (``import meshlab_filter`` does not import pymeshlab)."""
+    if name in ("AlphaShapeFilterError", "DEFAULT_ALPHA"):
+        return getattr(_filters, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

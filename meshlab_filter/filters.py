@@ -31,9 +31,9 @@ from numpy.typing import NDArray
 
 from alphashape3d_plugins import AlphaShape, AlphaSpectrum, State, TriangleMesh
 from alphashape3d_plugins.convert import add_to_meshset, points_from_object
-from alphashape3d_plugins.util.optional import require
+from alphashape3d_plugins.util.optional import installed, require
 
-__all__ = [
+__all__ = [  # noqa: F822  (AlphaShapeFilterError, DEFAULT_ALPHA: module __getattr__)
     "AlphaShapeFilterError", "generate_alphashape3d", "compute_alphashape3d_classification",
     "get_alphashape3d_measures", "get_alphashape3d_optimal_alpha", "absolute_alpha",
     "clear_cache", "DEFAULT_ALPHA", "require_pymeshlab", "FILTERING",
@@ -49,9 +49,20 @@ def require_pymeshlab() -> Any:
     return require("pymeshlab", extra="meshlab")
 
 
-# This front end is pymeshlab's: it imports it at load (``import meshlab_filter`` without
-# pymeshlab raises the helper's ImportError naming the extra).
-pymeshlab = require_pymeshlab()
+class _LazyPymeshlab:
+    """``pymeshlab``, imported on first attribute access (issue 14: ``import meshlab_filter``
+    does not pay pymeshlab's import, about a second, before a filter runs)."""
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(require_pymeshlab(), name)
+
+
+# This front end is pymeshlab's: ``import meshlab_filter`` without pymeshlab installed raises
+# the helper's ImportError naming the extra (a look-up, not an import); pymeshlab itself is
+# imported when a filter, DEFAULT_ALPHA or AlphaShapeFilterError is first used.
+if not installed("pymeshlab"):
+    require_pymeshlab()  # raises: not installed, with the pip extra
+pymeshlab: Any = _LazyPymeshlab()
 
 Mode = Literal["regularized", "general"]
 MODES = ("regularized", "general")
@@ -63,18 +74,58 @@ Backend = Literal["auto", "scipy", "cgal"]
 Quality = Literal["state", "component"]
 QUALITIES = ("state", "component")
 
-#: MeshLab's default alpha for its own filter: 1 % of the bounding-box diagonal.
-DEFAULT_ALPHA = pymeshlab.PercentageValue(1.0)
 
 #: How many spectra (one per distinct cloud) are kept between filter calls.
 CACHE_SIZE = 1
 _CACHE: OrderedDict[tuple[str, str], AlphaSpectrum] = OrderedDict()
 
 
-class AlphaShapeFilterError(pymeshlab.PyMeshLabException, ValueError):
-    """A filter could not run on this MeshSet: no current mesh, too few or degenerate points,
-    a bad parameter. Catch it as ``pymeshlab.PyMeshLabException`` (like MeshLab's own filter
-    errors) or as ``ValueError`` (like the core's)."""
+class PercentageValue:
+    """The filters' default ``alpha``, ``PercentageValue(1.0)`` (MeshLab's default for its own
+    filter: 1 % of the bounding-box diagonal), before pymeshlab is imported: it shows in
+    signatures as the real one would, and :func:`absolute_alpha` reads it as the real one
+    (``DEFAULT_ALPHA`` is the real ``pymeshlab.PercentageValue(1.0)``)."""
+
+    def __init__(self, percent: float) -> None:
+        self._percent = float(percent)
+
+    def value(self) -> float:
+        return self._percent
+
+    def __repr__(self) -> str:
+        return f"PercentageValue({self._percent:g})"
+
+
+_DEFAULT = PercentageValue(1.0)
+_LAZY: dict[str, Any] = {}
+
+
+def _filter_error() -> type:
+    """:class:`AlphaShapeFilterError`, made once pymeshlab is imported (it subclasses
+    ``pymeshlab.PyMeshLabException``)."""
+    if "AlphaShapeFilterError" not in _LAZY:
+        class AlphaShapeFilterError(pymeshlab.PyMeshLabException, ValueError):
+            """A filter could not run on this MeshSet: no current mesh, too few or
+            degenerate points, a bad parameter. Catch it as ``pymeshlab.PyMeshLabException``
+            (like MeshLab's own filter errors) or as ``ValueError`` (like the core's)."""
+
+        AlphaShapeFilterError.__module__ = __name__
+        AlphaShapeFilterError.__qualname__ = "AlphaShapeFilterError"
+        _LAZY["AlphaShapeFilterError"] = AlphaShapeFilterError
+    return _LAZY["AlphaShapeFilterError"]
+
+
+def __getattr__(name: str) -> Any:
+    """``AlphaShapeFilterError`` and ``DEFAULT_ALPHA`` (MeshLab's default alpha for its own
+    filter: ``pymeshlab.PercentageValue(1.0)``, 1 % of the bounding-box diagonal) import
+    pymeshlab on first use."""
+    if name == "AlphaShapeFilterError":
+        return _filter_error()
+    if name == "DEFAULT_ALPHA":
+        if name not in _LAZY:
+            _LAZY[name] = pymeshlab.PercentageValue(1.0)
+        return _LAZY[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 # ---------------------------------------------------------------------- parameters
@@ -110,6 +161,8 @@ def absolute_alpha(alpha: Any, *, diagonal: float) -> float:
     >>> absolute_alpha(0.3, diagonal=10.0)
     0.3
     """
+    if isinstance(alpha, PercentageValue):  # the default, before pymeshlab was imported
+        alpha = pymeshlab.PercentageValue(alpha.value())
     absolute = tuple(getattr(pymeshlab, n) for n in ("PureValue", "AbsoluteValue")
                      if hasattr(pymeshlab, n))
     if isinstance(alpha, pymeshlab.PercentageValue):
@@ -122,17 +175,17 @@ def absolute_alpha(alpha: Any, *, diagonal: float) -> float:
         radius = float(alpha)
         what = repr(alpha)
     else:
-        raise AlphaShapeFilterError(
+        raise _filter_error()(
             "alpha must be pymeshlab.PercentageValue (percent of the bounding-box diagonal), "
             f"pymeshlab.PureValue or a number (a radius), got {type(alpha).__name__}")
     if not (math.isfinite(radius) and radius > 0):
-        raise AlphaShapeFilterError(f"alpha must be a positive radius, got {what} = {radius!r}")
+        raise _filter_error()(f"alpha must be a positive radius, got {what} = {radius!r}")
     return radius
 
 
 def _choice(value: str, choices: tuple[str, ...], name: str) -> str:
     if value not in choices:
-        raise AlphaShapeFilterError(f"{name} must be one of {choices}, got {value!r}")
+        raise _filter_error()(f"{name} must be one of {choices}, got {value!r}")
     return value
 
 
@@ -142,14 +195,14 @@ def _mode(mode: str | None, filtering: str | None) -> str:
     if filtering is not None:
         from_filtering = FILTERING.get(filtering)
         if from_filtering is None:
-            raise AlphaShapeFilterError(
+            raise _filter_error()(
                 f"filtering must be one of {tuple(FILTERING)} (MeshLab's names), got "
                 f"{filtering!r}")
     if mode is None:
         return from_filtering or "regularized"
     _choice(mode, MODES, "mode")
     if from_filtering is not None and from_filtering != mode:
-        raise AlphaShapeFilterError(
+        raise _filter_error()(
             f"mode={mode!r} and filtering={filtering!r} disagree; give one of them")
     return mode
 
@@ -168,12 +221,12 @@ def _pymeshlab_call(fn: F) -> F:
     def call(*args: Any, **kwargs: Any) -> Any:
         for key in kwargs:
             if key not in sig.parameters or key == "ms":
-                raise AlphaShapeFilterError(
+                raise _filter_error()(
                     f"Parameter {key} not found for filter {name}. Please check the "
                     f"documentation (pymeshlab.print_filter_parameter_list({name!r}) after "
                     "meshlab_filter.register()).")
         if len(args) > 1:
-            raise AlphaShapeFilterError(
+            raise _filter_error()(
                 f"{name} takes its parameters by name only, as pymeshlab's filters "
                 f"(got {len(args) - 1} positional)")
         return fn(*args, **kwargs)
@@ -196,25 +249,25 @@ def _current_cloud(ms: Any, filter_name: str) -> _Cloud:
     if not isinstance(ms, pymeshlab.MeshSet):
         raise TypeError(f"{filter_name} works on a pymeshlab.MeshSet, got {type(ms).__name__}")
     if ms.mesh_number() == 0:
-        raise AlphaShapeFilterError(
+        raise _filter_error()(
             f"{filter_name}: the MeshSet has no current mesh; load a point cloud first, e.g. "
             "ms.load_new_mesh('scan.ply') or ms.add_mesh(pymeshlab.Mesh(points))")
     try:
         mesh = ms.current_mesh()
         mesh_id = int(ms.current_mesh_id())
     except pymeshlab.PyMeshLabException as exc:
-        raise AlphaShapeFilterError(f"{filter_name}: the MeshSet has no current mesh ({exc})"
+        raise _filter_error()(f"{filter_name}: the MeshSet has no current mesh ({exc})"
                                     ) from None
     points = points_from_object(mesh)
     bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
     if len(bad):
-        raise AlphaShapeFilterError(
+        raise _filter_error()(
             f"{filter_name}: the current mesh '{mesh.label()}' (id {mesh_id}) has "
             f"{len(bad)} vertices with NaN or infinite coordinates (first: vertex "
             f"{int(bad[0])}, {points[bad[0]].tolist()}); remove them first, e.g. rebuild "
             "the mesh from the finite rows of ms.current_mesh().vertex_matrix()")
     if len(points) < 4:
-        raise AlphaShapeFilterError(
+        raise _filter_error()(
             f"{filter_name}: a 3D alpha shape needs at least 4 vertices, the current mesh "
             f"'{mesh.label()}' (id {mesh_id}) has {len(points)}")
     diagonal = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
@@ -243,7 +296,7 @@ def _spectrum(cloud: _Cloud, backend: str, filter_name: str) -> AlphaSpectrum:
     try:
         spec = AlphaSpectrum(cloud.mesh, backend=backend)  # type: ignore[arg-type]
     except ValueError as exc:
-        raise AlphaShapeFilterError(f"{filter_name}: {exc}") from exc
+        raise _filter_error()(f"{filter_name}: {exc}") from exc
     log.info("%s: spectrum of %d points (%s) in %.2f s", filter_name, spec.n_points,
              spec.backend, time.perf_counter() - start)
     _CACHE[key] = spec
@@ -296,7 +349,7 @@ def _measures(cloud: _Cloud, shape: AlphaShape, mesh: TriangleMesh) -> dict[str,
 # ---------------------------------------------------------------------- the filters
 @_pymeshlab_call
 def generate_alphashape3d(
-    ms: Any, *, alpha: Any = DEFAULT_ALPHA, mode: Mode | None = None,
+    ms: Any, *, alpha: Any = _DEFAULT, mode: Mode | None = None,
     manifold: bool = True, backend: Backend = "auto", name: str | None = None,
     filtering: str | None = None,
 ) -> dict[str, Any]:
@@ -393,7 +446,7 @@ def generate_alphashape3d(
 
 @_pymeshlab_call
 def get_alphashape3d_measures(
-    ms: Any, *, alpha: Any = DEFAULT_ALPHA, mode: Mode | None = None,
+    ms: Any, *, alpha: Any = _DEFAULT, mode: Mode | None = None,
     manifold: bool = True, backend: Backend = "auto", filtering: str | None = None,
 ) -> dict[str, Any]:
     """Measures of the alpha shape of the current mesh's vertices, without adding a layer.
@@ -441,14 +494,14 @@ def _set_vertex_quality(ms: Any, cloud: _Cloud, values: NDArray[np.float64]) -> 
         ms.set_current_mesh(target)
     got = ms.current_mesh().vertex_scalar_array()
     if not np.array_equal(got, values):
-        raise AlphaShapeFilterError(
+        raise _filter_error()(
             "compute_alphashape3d_classification: MeshLab's attribute transfer did not hand "
             f"over the quality exactly ({int(np.count_nonzero(got != values))} vertices differ)")
 
 
 @_pymeshlab_call
 def compute_alphashape3d_classification(
-    ms: Any, *, alpha: Any = DEFAULT_ALPHA, quality: Quality = "state",
+    ms: Any, *, alpha: Any = _DEFAULT, quality: Quality = "state",
     backend: Backend = "auto",
 ) -> dict[str, Any]:
     """Classify every vertex of the current mesh at ``alpha`` and write it as vertex quality.
@@ -539,7 +592,7 @@ def get_alphashape3d_optimal_alpha(
     name = "get_alphashape3d_optimal_alpha"
     if isinstance(n_components, bool) or not isinstance(n_components, numbers.Integral) or \
             n_components < 1:
-        raise AlphaShapeFilterError(f"n_components must be an integer >= 1, got {n_components!r}")
+        raise _filter_error()(f"n_components must be an integer >= 1, got {n_components!r}")
     cloud = _current_cloud(ms, name)
     spec = _spectrum(cloud, backend, name)
     best = spec.optimal_alpha(int(n_components))
