@@ -160,11 +160,14 @@ def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
     want = measures._spanning_forest(n, a, b, w, descending=descending)
     np.testing.assert_array_equal(got[0], want[0])
     for cut in np.unique(w):
+        # a minimum forest spans the links below each weight, a maximum one those above
         k1 = int(np.searchsorted(got[0], cut))
         k2 = int(np.searchsorted(want[0], cut))
-        np.testing.assert_array_equal(delaunay.label_components(n, got[1][:k1], got[2][:k1])[1],
-                                      delaunay.label_components(n, want[1][:k2],
-                                                                want[2][:k2])[1])
+        s1 = slice(k1, None) if descending else slice(0, k1)
+        s2 = slice(k2, None) if descending else slice(0, k2)
+        np.testing.assert_array_equal(delaunay.label_components(n, got[1][s1], got[2][s1])[1],
+                                      delaunay.label_components(n, want[1][s2],
+                                                                want[2][s2])[1])
 
 
 def test_fan_labels_union_find_is_pointer_doubling() -> None:
