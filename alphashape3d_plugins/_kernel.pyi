@@ -171,3 +171,20 @@ def spanning_forest(n_nodes: int, a: Annotated[NDArray[numpy.int64], dict(shape=
 
 @overload
 def spanning_forest(n_nodes: int, a: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], order: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.bool_]: ...
+
+@overload
+def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]:
+    """
+    The half-edges ``src[h] -> dst[h]`` grouped by undirected edge: the permutation
+    that sorts the keys ``(min(src, dst), max(src, dst))`` stably, i.e. numpy's
+    ``argsort(min * n_vertices + max, kind="stable")``, by a counting sort (int64, (m,)).
+    Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        A vertex outside [0, n_vertices), mismatched lengths.
+    """
+
+@overload
+def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...

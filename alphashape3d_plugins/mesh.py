@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .delaunay import label_components
+from .delaunay import edge_order, label_components
 from .tables import REGULAR
 from .util.arrays import readonly
 
@@ -200,9 +200,7 @@ def half_edges(faces: NDArray[np.int64], n_vertices: int):
     src = faces.ravel()
     dst = faces[:, [1, 2, 0]].ravel()
     key = np.minimum(src, dst) * np.int64(max(n_vertices, 1)) + np.maximum(src, dst)
-    # stable argsort (timsort on 64-bit keys: the table order leaves long sorted runs, 1.6x
-    # faster here than sorting the keys packed with their positions, measured)
-    order = np.argsort(key, kind="stable")
+    order = edge_order(src, dst, n_vertices)  # = np.argsort(key, kind="stable")
     ks = key[order]
     starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]]) if len(ks) else np.zeros(0, int)
     counts = np.diff(np.r_[starts, len(ks)])

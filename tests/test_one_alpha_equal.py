@@ -170,6 +170,18 @@ def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
                                                                 want[2][s2])[1])
 
 
+def test_edge_order_is_stable_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(13)
+    faces = rng.integers(0, 60, (2000, 3))
+    src, dst = faces.ravel(), faces[:, [1, 2, 0]].ravel()
+    key = np.minimum(src, dst) * 60 + np.maximum(src, dst)
+    np.testing.assert_array_equal(delaunay.edge_order(src, dst, 60),
+                                  np.argsort(key, kind="stable"))
+    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    np.testing.assert_array_equal(delaunay.edge_order(src, dst, 60),
+                                  np.argsort(key, kind="stable"))
+
+
 def test_fan_labels_union_find_is_pointer_doubling() -> None:
     """Orbits by union-find (a permutation) = the old pointer doubling, full and partial."""
     rng = np.random.default_rng(5)

@@ -474,6 +474,19 @@ NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> 
   return to_numpy(keep);
 }
 
+template <class I>
+NpArray<std::int64_t> edge_order_py(std::int64_t n_vertices, LinksIn<I> src, LinksIn<I> dst) {
+  if (n_vertices < 0) throw std::invalid_argument("n_vertices must be >= 0");
+  if (src.shape(0) != dst.shape(0)) throw std::invalid_argument("src and dst: different lengths");
+  const std::int64_t m = std::int64_t(src.shape(0));
+  Buf<std::int64_t> start(std::size_t(n_vertices) + 1, 0), order(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    as3d::edge_order<I>(n_vertices, src.data(), dst.data(), m, start.data(), order.data());
+  }
+  return to_numpy(order);
+}
+
 }  // namespace
 
 // Registered from the module init above (a second NB_MODULE is not allowed): see
@@ -510,5 +523,17 @@ ValueError
         "order"_a, doc_forest);
   m.def("spanning_forest", &spanning_forest_py<std::int32_t>, "n_nodes"_a, "a"_a, "b"_a,
         "order"_a);
+  m.def("edge_order", &edge_order_py<std::int64_t>, "n_vertices"_a, "src"_a, "dst"_a,
+        R"doc(The half-edges ``src[h] -> dst[h]`` grouped by undirected edge: the permutation
+that sorts the keys ``(min(src, dst), max(src, dst))`` stably, i.e. numpy's
+``argsort(min * n_vertices + max, kind="stable")``, by a counting sort (int64, (m,)).
+Releases the GIL.
+
+Raises
+------
+ValueError
+    A vertex outside [0, n_vertices), mismatched lengths.
+)doc");
+  m.def("edge_order", &edge_order_py<std::int32_t>, "n_vertices"_a, "src"_a, "dst"_a);
 }
 // ---- end of the graph.hpp block --------------------------------------------------------------

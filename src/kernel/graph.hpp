@@ -84,4 +84,46 @@ void spanning_forest(std::int64_t n, const I* a, const I* b, std::int64_t m, con
   }
 }
 
+// The half-edges of a triangle mesh grouped by undirected edge: order[] receives the
+// permutation that sorts the keys (min(src, dst), max(src, dst)) stably -- the same as numpy's
+// argsort(min * n + max, kind="stable") -- by a counting sort on the smaller end and a stable
+// sort on the larger end within each (small) bucket.  start[] is scratch of n + 1 entries.
+template <class I>
+void edge_order(std::int64_t n, const I* src, const I* dst, std::int64_t m,
+                std::int64_t* start, std::int64_t* order) {
+  for (std::int64_t v = 0; v <= n; ++v) start[v] = 0;
+  for (std::int64_t h = 0; h < m; ++h) {
+    const std::int64_t s = std::int64_t(src[h]), d = std::int64_t(dst[h]);
+    if (s < 0 || s >= n || d < 0 || d >= n)
+      throw std::invalid_argument("half-edge " + std::to_string(h) + " has a vertex outside [0, " +
+                                  std::to_string(n) + ")");
+    ++start[(s < d ? s : d) + 1];
+  }
+  for (std::int64_t v = 0; v < n; ++v) start[v + 1] += start[v];
+  for (std::int64_t h = 0; h < m; ++h) {
+    const std::int64_t s = std::int64_t(src[h]), d = std::int64_t(dst[h]);
+    order[start[s < d ? s : d]++] = h;
+  }
+  // start[v] is now the end of bucket v (= the beginning of bucket v + 1).
+  std::int64_t begin = 0;
+  for (std::int64_t v = 0; v < n; ++v) {
+    const std::int64_t end = start[v];
+    // insertion sort by the larger end: stable, and buckets hold a dozen half-edges
+    for (std::int64_t i = begin + 1; i < end; ++i) {
+      const std::int64_t h = order[i];
+      const std::int64_t key = std::int64_t(src[h] < dst[h] ? dst[h] : src[h]);
+      std::int64_t j = i - 1;
+      while (j >= begin) {
+        const std::int64_t g = order[j];
+        const std::int64_t kg = std::int64_t(src[g] < dst[g] ? dst[g] : src[g]);
+        if (kg <= key) break;
+        order[j + 1] = g;
+        --j;
+      }
+      order[j + 1] = h;
+    }
+    begin = end;
+  }
+}
+
 }  // namespace as3d
