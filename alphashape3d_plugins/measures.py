@@ -20,7 +20,8 @@ Where the work goes (profiles in docs/performance.md, section "Measures"):
   alpha (Kruskal), cached on the spectrum: then any number of alphas is one ``searchsorted``.
 
 Caches on the spectrum (``spec._measure_cache``), sizes at n = 1e6 uniform points (T = 6.5e6
-cells, F = 13.4e6 triangles, E = 7.7e6 edges): unique edge rows int32 (E, 2) 62 MB; present
+cells, F = 13.4e6 triangles, E = 7.7e6 edges): unique edge rows int32 (E, 2) 62 MB (none when
+the input has no duplicate points: the edge table is used as is); present
 vertices bool (n,) 1 MB; triangle areas, filled for the rows some alpha selected, 8 F bytes =
 107 MB; solid entry alphas float64 (n,) 8 MB; for the curves only: sorted
 entry alphas of cells, triangles, edges 8 (T + F + E) bytes = 220 MB, the volume prefix sums
@@ -99,8 +100,25 @@ def _n_unique(spec: AlphaSpectrum) -> int:
     return len(spec._centred)
 
 
+def _identity(spec: AlphaSpectrum) -> bool:
+    """Unique points are the input rows (no duplicates, no merged points): the tables' vertex
+    ids are then unique ids already, and no mapped copy of a table is needed."""
+    def make() -> bool:
+        u = spec._unique_of_input
+        return bool(len(u) == _n_unique(spec) and np.array_equal(u, np.arange(len(u))))
+    return _cache(spec, "identity", make)
+
+
+def _unique_tets(spec: AlphaSpectrum) -> NDArray[np.integer]:
+    """Cells as rows of the unique points: the table itself when :func:`_identity`."""
+    return spec.tetrahedra.vertices if _identity(spec) else spec._unique_tets
+
+
 def _unique_edges(spec: AlphaSpectrum) -> NDArray[np.integer]:
-    """Edges as rows of the unique points, shape (E, 2) (int32 below 2**31 points)."""
+    """Edges as rows of the unique points, shape (E, 2) (int32 below 2**31 points; the table
+    itself, no copy, when :func:`_identity`)."""
+    if _identity(spec):
+        return spec.edges.vertices
     return _cache(spec, "uedges", lambda: np.take(spec._unique_of_input, spec.edges.vertices)
                   .astype(_index_dtype(_n_unique(spec))))
 
@@ -109,7 +127,7 @@ def _present_vertices(spec: AlphaSpectrum) -> NDArray[np.bool_]:
     """Unique rows that are vertices of the triangulation (qhull-merged points are not)."""
     def make() -> NDArray[np.bool_]:
         mask = np.zeros(_n_unique(spec), dtype=bool)
-        mask[spec._unique_tets.ravel()] = True
+        mask[_unique_tets(spec).ravel()] = True
         return mask
     return _cache(spec, "present", make)
 
@@ -123,8 +141,9 @@ def solid_entry_alpha(spec: AlphaSpectrum) -> NDArray[np.float64]:
     tetrahedron of the shape for alpha above it (inf for points in no cell), shape (m,)."""
     def make() -> NDArray[np.float64]:
         entry = np.full(_n_unique(spec), np.inf)
+        tets = _unique_tets(spec)
         for k in range(4):
-            np.minimum.at(entry, spec._unique_tets[:, k], spec.tetrahedra.rho)
+            np.minimum.at(entry, tets[:, k], spec.tetrahedra.rho)
         return entry
     return _cache(spec, "solid_entry_alpha", make)
 

@@ -42,6 +42,9 @@ CLOUDS = {
     "sphere": lambda: fibonacci_sphere(1500) + 1e-3 * np.random.default_rng(1).random((1500, 3)),
     "blobs": lambda: _two_blobs(2000),
     "grid": lambda: _grid(7),
+    # repeated rows: unique ids are not input rows (the mapped-table path of the measures)
+    "dups": lambda: np.random.default_rng(4).random((1500, 3))[
+        np.random.default_rng(5).integers(0, 1500, 1900)],
 }
 QUANTILES = (0.15, 0.4, 0.6, 0.85)
 
@@ -79,7 +82,7 @@ def test_meshes_equal_old(kind: str, backend: str) -> None:
                     assert a.volume == pytest.approx(shape.volume, rel=1e-9, abs=1e-12)
 
 
-@pytest.mark.parametrize("kind", ["cube", "blobs", "grid"])
+@pytest.mark.parametrize("kind", ["cube", "blobs", "grid", "dups"])
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_measures_equal_old(kind: str, backend: str) -> None:
     new, old, alphas = _pair(kind, backend)
