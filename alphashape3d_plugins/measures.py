@@ -386,7 +386,8 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
     return orient.outward_flip(t.vertices[rows], t.tetrahedra[rows][ar, side],
                                t.opposite[rows][ar, side], spec.tetrahedra.vertices,
                                spec.tetrahedra.neighbors, spec.points,
-                               spec.tetrahedra.rho, exact=spec.backend == "cgal")
+                               spec.tetrahedra.rho,
+                               exact=getattr(spec, "backend", None) == "cgal")
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
