@@ -46,8 +46,8 @@ MAX_CYCLE = 1 << 16
 
 def _local(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
     """Column of ``v`` in each row of ``rows`` (k, 4) (0 where absent, as ``argmax`` of the
-    comparison, which it replaces: three column compares, 3x faster than ``argmax`` along a
-    short axis)."""
+    comparison, which it replaces: three column compares, 2.6x faster than ``argmax`` along
+    a short axis on 2.5e6 rows, measured)."""
     v = np.asarray(v)
     out = (rows[:, 1] == v).astype(np.int64)
     out += 2 * (rows[:, 2] == v)

@@ -26,7 +26,7 @@ __all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
 def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
     """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``."""
     pos = np.zeros(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
-    for k in range(4):  # column compares (as argmax of cells == seq[:, k], 3x faster)
+    for k in range(4):  # column compares (as argmax of cells == seq[:, k], 2.6x faster)
         s = seq[:, k]
         for j in (1, 2, 3):
             pos[:, k] += np.int8(j) * (cells[:, j] == s)

@@ -16,6 +16,7 @@ from alphashape3d_plugins import AlphaSpectrum, delaunay, manifold, measures
 from alphashape3d_plugins.mesh import mesh_topology
 
 from ._baseline import boundary as old_boundary
+from ._baseline import delaunay as old_delaunay
 from ._baseline import manifold as old_manifold
 from ._baseline import measures as old_measures
 from ._baseline import mesh as old_mesh
@@ -213,3 +214,11 @@ def test_mesh_topology_equal_old(backend: str) -> None:
         m = spec.at(float(np.quantile(spec.tetrahedra.rho, q))).mesh(manifold=False)
         assert mesh_topology(m.faces, m.n_vertices) == old_mesh.mesh_topology(m.faces,
                                                                             m.n_vertices)
+
+
+def test_signed_volumes6_bits_unchanged() -> None:
+    rng = np.random.default_rng(17)
+    pts = rng.random((500, 3)) * 1e3 + 1e6  # far offsets: rounding shows
+    tets = rng.integers(0, 500, (4000, 4))
+    np.testing.assert_array_equal(delaunay.signed_volumes6(pts, tets),
+                                  old_delaunay.signed_volumes6(pts, tets))
