@@ -134,3 +134,57 @@ def version() -> dict:
     """
     dict: CGAL version, whether TBB is used, and the thresholds of parallel=None.
     """
+
+@overload
+def label_components(n_nodes: int, a: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, roots: bool = False) -> tuple:
+    """
+    Connected components of the undirected graph on ``n_nodes`` nodes
+    with links ``a[i] -- b[i]`` (1-D, C-contiguous, both int32 or both int64), by union-find.
+
+    Returns ``(count, labels, roots)``: labels (n_nodes,) int32, the components ranked by their
+    smallest node (the labels of ``scipy.sparse.csgraph.connected_components``); roots (n_nodes,)
+    int32, the smallest node of each node's component, when ``roots=True``, else None. Releases
+    the GIL.
+
+    Raises
+    ------
+    ValueError
+        A link with an end outside [0, n_nodes), mismatched lengths, n_nodes >= 2**31 - 1.
+    """
+
+@overload
+def label_components(n_nodes: int, a: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], *, roots: bool = False) -> tuple: ...
+
+@overload
+def spanning_forest(n_nodes: int, a: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], order: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.bool_]:
+    """
+    Kruskal's spanning forest: the links ``a[i] -- b[i]`` taken in
+    the sequence ``order`` (int64, a permutation of the link indices, e.g. an argsort by weight),
+    each kept when it joins two components. Returns keep (m,) bool, indexed like ``a``: a minimum
+    spanning forest for weights that ``order`` sorts ascending. Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        Mismatched lengths, an order entry or link end out of range, n_nodes >= 2**31 - 1.
+    """
+
+@overload
+def spanning_forest(n_nodes: int, a: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], order: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.bool_]: ...
+
+@overload
+def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]:
+    """
+    The half-edges ``src[h] -> dst[h]`` grouped by undirected edge: the permutation
+    that sorts the keys ``(min(src, dst), max(src, dst))`` stably, i.e. numpy's
+    ``argsort(min * n_vertices + max, kind="stable")``, by a counting sort (int64, (m,)).
+    Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        A vertex outside [0, n_vertices), mismatched lengths.
+    """
+
+@overload
+def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...

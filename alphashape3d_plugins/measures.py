@@ -20,7 +20,8 @@ Where the work goes (profiles in docs/performance.md, section "Measures"):
   alpha (Kruskal), cached on the spectrum: then any number of alphas is one ``searchsorted``.
 
 Caches on the spectrum (``spec._measure_cache``), sizes at n = 1e6 uniform points (T = 6.5e6
-cells, F = 13.4e6 triangles, E = 7.7e6 edges): unique edge rows int32 (E, 2) 62 MB; present
+cells, F = 13.4e6 triangles, E = 7.7e6 edges): unique edge rows int32 (E, 2) 62 MB (none when
+the input has no duplicate points: the edge table is used as is); present
 vertices bool (n,) 1 MB; triangle areas, filled for the rows some alpha selected, 8 F bytes =
 107 MB; solid entry alphas float64 (n,) 8 MB; for the curves only: sorted
 entry alphas of cells, triangles, edges 8 (T + F + E) bytes = 220 MB, the volume prefix sums
@@ -39,6 +40,7 @@ from numpy.typing import NDArray
 
 from . import orient
 from ._geometry import cross
+from .delaunay import kruskal_forest, label_components
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
@@ -98,8 +100,25 @@ def _n_unique(spec: AlphaSpectrum) -> int:
     return len(spec._centred)
 
 
+def _identity(spec: AlphaSpectrum) -> bool:
+    """Unique points are the input rows (no duplicates, no merged points): the tables' vertex
+    ids are then unique ids already, and no mapped copy of a table is needed."""
+    def make() -> bool:
+        u = spec._unique_of_input
+        return bool(len(u) == _n_unique(spec) and np.array_equal(u, np.arange(len(u))))
+    return _cache(spec, "identity", make)
+
+
+def _unique_tets(spec: AlphaSpectrum) -> NDArray[np.integer]:
+    """Cells as rows of the unique points: the table itself when :func:`_identity`."""
+    return spec.tetrahedra.vertices if _identity(spec) else spec._unique_tets
+
+
 def _unique_edges(spec: AlphaSpectrum) -> NDArray[np.integer]:
-    """Edges as rows of the unique points, shape (E, 2) (int32 below 2**31 points)."""
+    """Edges as rows of the unique points, shape (E, 2) (int32 below 2**31 points; the table
+    itself, no copy, when :func:`_identity`)."""
+    if _identity(spec):
+        return spec.edges.vertices
     return _cache(spec, "uedges", lambda: np.take(spec._unique_of_input, spec.edges.vertices)
                   .astype(_index_dtype(_n_unique(spec))))
 
@@ -108,7 +127,7 @@ def _present_vertices(spec: AlphaSpectrum) -> NDArray[np.bool_]:
     """Unique rows that are vertices of the triangulation (qhull-merged points are not)."""
     def make() -> NDArray[np.bool_]:
         mask = np.zeros(_n_unique(spec), dtype=bool)
-        mask[spec._unique_tets.ravel()] = True
+        mask[_unique_tets(spec).ravel()] = True
         return mask
     return _cache(spec, "present", make)
 
@@ -122,8 +141,9 @@ def solid_entry_alpha(spec: AlphaSpectrum) -> NDArray[np.float64]:
     tetrahedron of the shape for alpha above it (inf for points in no cell), shape (m,)."""
     def make() -> NDArray[np.float64]:
         entry = np.full(_n_unique(spec), np.inf)
+        tets = _unique_tets(spec)
         for k in range(4):
-            np.minimum.at(entry, spec._unique_tets[:, k], spec.tetrahedra.rho)
+            np.minimum.at(entry, tets[:, k], spec.tetrahedra.rho)
         return entry
     return _cache(spec, "solid_entry_alpha", make)
 
@@ -139,14 +159,10 @@ def _face_in_complex(table: Any, alpha: float) -> NDArray[np.bool_]:
 
 def _connected(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer]
                ) -> tuple[int, NDArray[np.int32]]:
-    """(count, label per node) of the undirected graph with links ``a[i] -- b[i]``."""
-    sparse, csgraph = _sparse()
-    idx = _index_dtype(n_nodes)
-    g = sparse.csr_matrix((np.ones(len(a), dtype=np.int8), (a.astype(idx, copy=False),
-                                                            b.astype(idx, copy=False))),
-                          shape=(n_nodes, n_nodes))
-    count, labels = csgraph.connected_components(g, directed=False)
-    return int(count), labels
+    """(count, label per node) of the undirected graph with links ``a[i] -- b[i]``: the
+    kernel's union-find (scipy.sparse without the kernel), labels as scipy's."""
+    count, labels, _ = label_components(n_nodes, a, b)
+    return count, labels
 
 
 def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
@@ -160,20 +176,31 @@ def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
     """
     if len(a) == 0:
         return np.empty(0), a[:0], b[:0]
-    sparse, csgraph = _sparse()
     sign = -1.0 if descending else 1.0
-    if np.isfinite(w).all() and (w > 0).all():
+    idx = _index_dtype(n_nodes)
+    # Any order of equal weights gives the same sorted forest weights and the same
+    # components below every alpha, so the faster unstable sort (1.3x on 1.3e7 floats).
+    ranked = np.argsort(sign * w)
+    keep = kruskal_forest(n_nodes, a, b, ranked)
+    if keep is not None:
+        # The kernel's Kruskal (one union-find pass in weight order, no matrix): the links it
+        # took, in the order it took them, are already sorted by weight.
+        sel = ranked[keep[ranked]]
+        if descending:
+            sel = sel[::-1]
+        return w[sel], a[sel].astype(idx), b[sel].astype(idx)
+    ranked = np.argsort(sign * w, kind="stable")
+    sparse, csgraph = _sparse()  # without the kernel: scipy's minimum_spanning_tree
+    exact = bool(np.isfinite(w).all() and (w > 0).all())
+    if exact:
         data = sign * w  # exact; zero would be "no link" to scipy
-        ranked = None
     else:  # positive tie-free stand-ins in Kruskal order
-        ranked = np.argsort(sign * w, kind="stable")
         data = np.empty(len(w))
         data[ranked] = np.arange(1.0, len(w) + 1.0)
-    idx = _index_dtype(n_nodes)
     g = sparse.csr_matrix((data, (a.astype(idx, copy=False), b.astype(idx, copy=False))),
                           shape=(n_nodes, n_nodes))
     tree = csgraph.minimum_spanning_tree(g).tocoo()
-    picked = sign * tree.data if ranked is None else w[ranked[tree.data.astype(np.int64) - 1]]
+    picked = sign * tree.data if exact else w[ranked[tree.data.astype(np.int64) - 1]]
     order = np.argsort(picked, kind="stable")
     return picked[order], tree.row[order].astype(idx), tree.col[order].astype(idx)
 
@@ -359,7 +386,8 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
     return orient.outward_flip(t.vertices[rows], t.tetrahedra[rows][ar, side],
                                t.opposite[rows][ar, side], spec.tetrahedra.vertices,
                                spec.tetrahedra.neighbors, spec.points,
-                               spec.tetrahedra.rho)
+                               spec.tetrahedra.rho,
+                               exact=getattr(spec, "backend", None) == "cgal")
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
