@@ -61,7 +61,7 @@ docs: venv
 
 lint: venv
 	$(VENV)/bin/ruff check alphashape3d_plugins open3d_ext meshlab_filter tests benchmarks
-	$(VENV)/bin/mypy alphashape3d_plugins
+	$(VENV)/bin/mypy alphashape3d_plugins meshlab_filter open3d_ext
 
 clean:
 	rm -rf build $(VENV) *.egg-info

@@ -189,7 +189,7 @@ def _choice(value: str, choices: tuple[str, ...], name: str) -> str:
     return value
 
 
-def _mode(mode: str | None, filtering: str | None) -> str:
+def _mode(mode: str | None, filtering: str | None) -> Mode:
     """Our ``mode`` from ``mode=`` or MeshLab's ``filtering=`` (both given: they must agree)."""
     from_filtering = None
     if filtering is not None:
@@ -199,12 +199,12 @@ def _mode(mode: str | None, filtering: str | None) -> str:
                 f"filtering must be one of {tuple(FILTERING)} (MeshLab's names), got "
                 f"{filtering!r}")
     if mode is None:
-        return from_filtering or "regularized"
+        return "general" if from_filtering == "general" else "regularized"
     _choice(mode, MODES, "mode")
     if from_filtering is not None and from_filtering != mode:
         raise _filter_error()(
             f"mode={mode!r} and filtering={filtering!r} disagree; give one of them")
-    return mode
+    return "general" if mode == "general" else "regularized"
 
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -428,10 +428,10 @@ def generate_alphashape3d(
     >>> out["mesh_volume"], out["is_watertight"], ms.current_mesh().face_number()
     (27.0, True, 108)
     """
-    mode = _mode(mode, filtering)
+    chosen = _mode(mode, filtering)
     start = time.perf_counter()
     cloud, shape = _shape(ms, alpha, backend, "generate_alphashape3d")
-    mesh = shape.mesh(mode=mode, manifold=bool(manifold))
+    mesh = shape.mesh(mode=chosen, manifold=bool(manifold))
     if mesh.n_faces == 0:
         log.warning("generate_alphashape3d: the alpha shape at alpha=%g has no faces; try a "
                     "larger alpha (get_alphashape3d_optimal_alpha)", shape.alpha)
@@ -465,10 +465,10 @@ def get_alphashape3d_measures(
     >>> m["mesh_volume"], m["betti_numbers"], ms.mesh_number()
     (27.0, (1, 0, 0), 1)
     """
-    mode = _mode(mode, filtering)
+    chosen = _mode(mode, filtering)
     cloud, shape = _shape(ms, alpha, backend, "get_alphashape3d_measures")
     out = {"source_mesh_id": cloud.mesh_id}
-    out.update(_measures(cloud, shape, shape.mesh(mode=mode, manifold=bool(manifold))))
+    out.update(_measures(cloud, shape, shape.mesh(mode=chosen, manifold=bool(manifold))))
     return out
 
 
