@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from .backends import is_exact
 from .manifold import split_nonmanifold
 from .mesh import TriangleMesh
 from .orient import orient_sheets, outward_flip
@@ -131,7 +132,7 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
     solid = shape.tetrahedra.state == INTERIOR
     faces, cell = boundary_faces(tri.vertices[rows], tri.tetrahedra[rows], tri.opposite[rows],
                                  tet.vertices, tet.neighbors, solid, spec.points, tet.rho,
-                                 exact=getattr(spec, "backend", None) == "cgal")
+                                 exact=is_exact(getattr(spec, "backend", "")))
     cls = np.full(len(rows), REGULAR, dtype=np.uint8)
     coords = spec.points
     if manifold and len(faces):

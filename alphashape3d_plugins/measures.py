@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from . import orient
 from ._geometry import cross
+from .backends import is_exact
 from .delaunay import kruskal_forest, label_components
 from .tables import State, classify_tetrahedra
 
@@ -387,7 +388,7 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
                                t.opposite[rows][ar, side], spec.tetrahedra.vertices,
                                spec.tetrahedra.neighbors, spec.points,
                                spec.tetrahedra.rho,
-                               exact=getattr(spec, "backend", None) == "cgal")
+                               exact=is_exact(getattr(spec, "backend", "")))
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -56,7 +56,9 @@ def test_cgal_spec() -> None:
 
 def test_no_backend_name_branches_outside_the_registry() -> None:
     """``backend == "cgal"`` (or ``!= "scipy"``...) is decided in backends/ only."""
-    pattern = re.compile(r"""backend\s*[!=]=\s*["'](cgal|scipy)["']""")
+    # any comparison with a backend's name: ``backend == "cgal"``, ``getattr(s, "backend",
+    # None) == "cgal"``, ``"scipy" != name``...
+    pattern = re.compile(r"""[!=]=\s*["'](cgal|scipy)["']|["'](cgal|scipy)["']\s*[!=]=""")
     offenders = []
     for path in (ROOT / "alphashape3d_plugins").rglob("*.py"):
         if "backends" in path.parts or path.name == "cli.py":  # cli: the --backend flag
