@@ -32,7 +32,8 @@ def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), ord
     -------
     dict of ndarray
         ``tetra_vertices`` (T, 4) int64 positively oriented, ``tetra_neighbors`` (T, 4) int64
-        (face opposite vertex i, -1 on the hull), ``tetra_rho`` (T,); ``triangle_vertices``
+        (face opposite vertex i, -1 on the hull), ``tetra_rho`` (T,), ``tetra_volume`` (T,)
+        (``|det(p1 - p0, p2 - p0, p3 - p0)| / 6`` in double from the cell's local coordinates); ``triangle_vertices``
         (F, 3) sorted rows, ``triangle_tetra`` (F, 2), ``triangle_opposite`` (F, 2) (-1 on the
         hull), ``triangle_on_hull``, ``triangle_attached`` (F,) bool, ``triangle_rho``,
         ``triangle_mu``, ``triangle_Mu`` (F,); ``edge_vertices`` (E, 2) sorted rows,

@@ -180,6 +180,7 @@ class AlphaSpectrum:
         self.edges = EdgeTable(edge_v, tables.edge_on_hull, tables.edge_attached,
                                tables.edge_rho, tables.edge_mu, tables.edge_Mu)
         self.vertices = VertexTable(twin, v_hull, v_mu, v_Mu)
+        self._tetra_volume = tables.tetra_volume
 
     @classmethod
     def from_tetrahedra(cls, points: Any, tetrahedra: Any, *,
@@ -257,10 +258,11 @@ class AlphaSpectrum:
         vals.setflags(write=False)
         return vals
 
-    @cached_property
+    @property
     def tetra_volumes(self) -> NDArray[np.float64]:
-        """Volume of every tetrahedron, shape (T,), from centred coordinates."""
-        vol = np.abs(signed_volumes6(self._centred, self._unique_tets)) / 6.0
+        """Volume of every tetrahedron, shape (T,), read-only: the backend's ``tetra_volume``
+        column (computed with the radii, from the same local coordinates)."""
+        vol = self._tetra_volume
         vol.setflags(write=False)
         return vol
 

@@ -310,6 +310,25 @@ def test_zero_copy_and_version() -> None:
     assert info["parallel_tables_threshold"] > 0
 
 
+def test_tetra_volume_column_is_the_numpy_volume() -> None:
+    """``tetra_volume`` (computed with the radii) equals |signed_volumes6| / 6 to rounding,
+    sums to the hull's volume, and is the same with threads."""
+    from alphashape3d_plugins.delaunay import signed_volumes6
+
+    points = centred(np.random.default_rng(5).random((3000, 3))) + 10.0
+    t = _kernel.spectrum(points, parallel=False)
+    want = np.abs(signed_volumes6(points, t["tetra_vertices"])) / 6.0
+    np.testing.assert_allclose(t["tetra_volume"], want, rtol=1e-10, atol=1e-18)
+    assert (t["tetra_volume"] >= 0).all()
+    from scipy.spatial import ConvexHull
+
+    np.testing.assert_allclose(t["tetra_volume"].sum(), ConvexHull(points).volume, rtol=1e-12)
+    if _kernel.version()["tbb"]:
+        b = _kernel.spectrum(points, parallel=True)
+        rows = match(b["tetra_vertices"], t["tetra_vertices"])
+        np.testing.assert_array_equal(b["tetra_volume"][rows], t["tetra_volume"])
+
+
 def test_parallel_same_tables() -> None:
     if not _kernel.version()["tbb"]:
         pytest.skip("built without TBB")

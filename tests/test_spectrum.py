@@ -192,6 +192,9 @@ def test_backends_identical_on_general_position():  # type: ignore[no-untyped-de
             assert len(ta) == len(tb), name
             idx = row_index(tb.vertices, ta.vertices)
             assert (idx >= 0).all()
+            if name == "tetrahedra":  # the backends' volume columns (no numpy pass for cgal)
+                np.testing.assert_allclose(a.tetra_volumes, b.tetra_volumes[idx], rtol=1e-9,
+                                           atol=1e-16, err_msg="tetra_volumes")
             for field in ta.as_dict():
                 if field in ("vertices", "neighbors", "tetrahedra", "opposite"):
                     continue

@@ -31,6 +31,7 @@ FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
     "tetra_vertices": ("i", ("T", 4)),
     "tetra_neighbors": ("i", ("T", 4)),
     "tetra_rho": ("f", ("T",)),
+    "tetra_volume": ("f", ("T",)),
     "triangle_vertices": ("i", ("F", 3)),
     "triangle_tetra": ("i", ("F", 2)),
     "triangle_opposite": ("i", ("F", 2)),
@@ -64,6 +65,9 @@ class SpectrumTables:
         Cell across the face opposite each vertex, -1 on the hull.
     tetra_rho : ndarray of float64, shape (T,)
         Circumradius (flat cells: a stand-in radius that cannot create a surface).
+    tetra_volume : ndarray of float64, shape (T,)
+        Volume ``|det(p1 - p0, p2 - p0, p3 - p0)| / 6`` in double, from coordinates local to a
+        vertex of the cell (the backends agree to rounding; flat cells: about 0).
     triangle_vertices : ndarray of int64, shape (F, 3)
         Unique-point rows, ascending in each row.
     triangle_tetra, triangle_opposite : ndarray of int64, shape (F, 2)
@@ -86,6 +90,7 @@ class SpectrumTables:
     tetra_vertices: NDArray[np.int64]
     tetra_neighbors: NDArray[np.int64]
     tetra_rho: NDArray[np.float64]
+    tetra_volume: NDArray[np.float64]
     triangle_vertices: NDArray[np.int64]
     triangle_tetra: NDArray[np.int64]
     triangle_opposite: NDArray[np.int64]
@@ -150,6 +155,8 @@ class SpectrumTables:
                 raise ContractError(f"{simplex}: rho <= mu <= Mu is broken (or NaN)")
         if np.isnan(self.tetra_rho).any():
             raise ContractError("tetra_rho: NaN")
+        if n_tet and not self.tetra_volume.min() >= 0:  # also NaN
+            raise ContractError("tetra_volume: negative (or NaN)")
         used = np.isfinite(self.vertex_mu)
         if (self.vertex_mu[used] > self.vertex_Mu[used]).any():
             raise ContractError("vertex: mu <= Mu is broken")

@@ -280,8 +280,10 @@ def spectrum_from_triangulation(points: NDArray[np.float64], tri: Triangulation
     v_hull = np.zeros(n, dtype=bool)
     v_hull[tri_v[tri_hull].ravel()] = True
 
+    tet_vol = np.abs(signed_volumes6(points, tets))
+    tet_vol /= 6.0
     return SpectrumTables(
-        tetra_vertices=tets, tetra_neighbors=nbrs, tetra_rho=tet_rho,
+        tetra_vertices=tets, tetra_neighbors=nbrs, tetra_rho=tet_rho, tetra_volume=tet_vol,
         triangle_vertices=tri_v, triangle_tetra=np.stack([t0, t1], axis=1),
         triangle_opposite=np.stack([opp0, opp1], axis=1), triangle_on_hull=tri_hull,
         triangle_attached=attached, triangle_rho=tri_rho, triangle_mu=tri_mu,

@@ -46,7 +46,7 @@ inline EK::Point_3 ept(const double* p) { return EK::Point_3(p[0], p[1], p[2]); 
 
 template <class F>
 F tet_radius_in(const double* p0, const double* p1, const double* p2, const double* p3,
-                F* quality) {
+                F* quality, F* det_out = nullptr) {
   const F ax = F(p1[0]) - F(p0[0]), ay = F(p1[1]) - F(p0[1]), az = F(p1[2]) - F(p0[2]);
   const F bx = F(p2[0]) - F(p0[0]), by = F(p2[1]) - F(p0[1]), bz = F(p2[2]) - F(p0[2]);
   const F cx = F(p3[0]) - F(p0[0]), cy = F(p3[1]) - F(p0[1]), cz = F(p3[2]) - F(p0[2]);
@@ -62,13 +62,16 @@ F tet_radius_in(const double* p0, const double* p1, const double* p2, const doub
   const F ny = a2 * bcy + b2 * cay + c2 * aby;
   const F nz = a2 * bcz + b2 * caz + c2 * abz;
   *quality = det / std::sqrt(a2 * b2 * c2);
+  if (det_out != nullptr) *det_out = det;
   return std::sqrt(nx * nx + ny * ny + nz * nz) / (F(2) * det);
 }
 
+// `det6` (optional): six times the signed volume, in double from the same local coordinates
+// (what numpy's signed_volumes6 computes with p0 as the first vertex).
 inline double circumradius_tet(const double* p0, const double* p1, const double* p2,
-                               const double* p3, RadiusStats& st) {
+                               const double* p3, RadiusStats& st, double* det6 = nullptr) {
   double q;
-  const double r = tet_radius_in<double>(p0, p1, p2, p3, &q);
+  const double r = tet_radius_in<double>(p0, p1, p2, p3, &q, det6);
   if (q >= kIllConditioned) return r;
   if (q >= kExactBelow) {
     long double ql;

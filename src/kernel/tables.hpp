@@ -33,6 +33,7 @@
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/hilbert_sort.h>
 #include <CGAL/property_map.h>
 #include <CGAL/spatial_sort.h>
 
@@ -97,7 +98,7 @@ using Checkpoint = std::function<void()>;
 struct Tables {
   std::int64_t n = 0, T = 0, F = 0, E = 0;
   Buf<std::int64_t> tet_v, tet_n;
-  Buf<double> tet_rho;
+  Buf<double> tet_rho, tet_vol;
   Buf<std::int64_t> tri_v, tri_t, tri_o;
   Buf<bool> tri_hull, tri_att;
   Buf<double> tri_rho, tri_mu, tri_Mu;
@@ -130,12 +131,10 @@ void for_range(std::int64_t n, bool parallel, const Body& body) {
   body(std::int64_t(0), n);
 }
 
+// The local index of x in a row that holds it (branch-free: the callers know it is there;
+// a data-dependent branch here mispredicts about half the time).
 inline int find4(const std::int64_t* row, std::int64_t x) {
-  if (row[0] == x) return 0;
-  if (row[1] == x) return 1;
-  if (row[2] == x) return 2;
-  if (row[3] == x) return 3;
-  return -1;
+  return (row[1] == x) + 2 * (row[2] == x) + 3 * (row[3] == x);
 }
 
 // popcount of a 4-bit face mask (no -mpopcnt in portable builds)
@@ -231,11 +230,28 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
         " rows are exact duplicates of others (remove them first)");
 
   PhaseTimer tm2 = out.timer(kTetrahedra);
+  // Ranks: the points' order along one Hilbert curve (not CGAL's insertion order, which is
+  // multi-scale: rounds of Hilbert-sorted subsets, so that consecutive ranks of the early
+  // rounds are far apart).  Tets sorted by their lowest rank then sit near their neighbours.
   w.perm.resize(std::size_t(n));
-  std::int64_t r = 0;
-  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
-    w.perm[std::size_t(r)] = v->info();
-    v->info() = r++;
+  {
+    std::vector<std::int64_t> rank_of(static_cast<std::size_t>(n));
+    {
+      std::vector<Point> pts(static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = pt(P + 3 * i);
+      std::vector<std::size_t> order(static_cast<std::size_t>(n));
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+      using HTraits =
+          CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<Point>::type>;
+      CGAL::hilbert_sort(order.begin(), order.end(), HTraits(CGAL::make_property_map(pts)),
+                         CGAL::Hilbert_sort_median_policy());
+      for (std::size_t k = 0; k < order.size(); ++k) {
+        rank_of[order[k]] = std::int64_t(k);
+        w.perm[k] = std::int64_t(order[k]);
+      }
+    }
+    for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+      v->info() = rank_of[std::size_t(v->info())];
   }
   const auto inf_v = dt.infinite_vertex();
   // key = lowest rank of the cell's vertices; counting sort of the finite cells by key
@@ -286,7 +302,9 @@ inline void tetra_radii(const Work& w, Tables& out, bool par) {
   const std::int64_t* perm = w.perm.data();
   const std::int64_t* V = out.tet_v.data();
   out.tet_rho = Buf<double>(std::size_t(out.T), 0);
+  out.tet_vol = Buf<double>(std::size_t(out.T), 0);
   double* R = out.tet_rho.data();
+  double* Vol = out.tet_vol.data();
   for_range(out.T, par, [&](std::int64_t b, std::int64_t e) {
     RadiusStats st;
     for (std::int64_t t = b; t < e; ++t) {
@@ -303,7 +321,11 @@ inline void tetra_radii(const Work& w, Tables& out, bool par) {
           odd = !odd;
         }
       if (odd) std::swap(rk[2], rk[3]);
-      R[t] = circumradius_tet(P + 3 * rk[0], P + 3 * rk[1], P + 3 * rk[2], P + 3 * rk[3], st);
+      // The volume from the same local coordinates (|det| / 6: positive but for rounding).
+      double det6;
+      R[t] = circumradius_tet(P + 3 * rk[0], P + 3 * rk[1], P + 3 * rk[2], P + 3 * rk[3], st,
+                              &det6);
+      Vol[t] = std::fabs(det6) / 6.0;
     }
     __atomic_fetch_add(&out.tet_radius.extended, st.extended, __ATOMIC_RELAXED);
     __atomic_fetch_add(&out.tet_radius.exact, st.exact, __ATOMIC_RELAXED);
@@ -344,12 +366,13 @@ inline void sort3(std::int64_t* idx, std::int64_t* rk) {
 }
 
 inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
-  const double* P = w.Pl.data();
-  const std::int64_t* perm = w.perm.data();
+  const double* const P0 = w.Pl.data();
+  const std::int64_t* const perm0 = w.perm.data();
   const std::int64_t T = out.T;
-  const std::int64_t* V = out.tet_v.data();
-  const std::int64_t* N = out.tet_n.data();
-  const double* R = out.tet_rho.data();
+  const std::int64_t* const V0 = out.tet_v.data();
+  const std::int64_t* const N = out.tet_n.data();
+  const std::int64_t* const N0 = N;
+  const double* const R0 = out.tet_rho.data();
   fi.N = N;
   fi.own.resize(std::size_t(T));
   fi.rel.resize(std::size_t(T));
@@ -375,11 +398,26 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
   out.tri_rho = Buf<double>(std::size_t(F), 0);
   out.tri_mu = Buf<double>(std::size_t(F), 0);
   out.tri_Mu = Buf<double>(std::size_t(F), 0);
-  std::int64_t *TV = out.tri_v.data(), *TT = out.tri_t.data(), *TO = out.tri_o.data();
-  bool *TH = out.tri_hull.data(), *TA = out.tri_att.data();
-  double *TR = out.tri_rho.data(), *Tmu = out.tri_mu.data(), *TMu = out.tri_Mu.data();
+  std::int64_t* const TV0 = out.tri_v.data();
+  std::int64_t* const TT0 = out.tri_t.data();
+  std::int64_t* const TO0 = out.tri_o.data();
+  bool* const TH0 = out.tri_hull.data();
+  bool* const TA0 = out.tri_att.data();
+  double* const TR0 = out.tri_rho.data();
+  double* const Tmu0 = out.tri_mu.data();
+  double* const TMu0 = out.tri_Mu.data();
   std::int64_t n_exact_total = 0;
   for_range(T, par, [&](std::int64_t b, std::int64_t e) {
+    // Local copies: the bool stores below may alias anything, so pointers read through the
+    // closure would be reloaded after each of them.
+    std::int64_t *const TV = TV0, *const TT = TT0, *const TO = TO0;
+    bool *const TH = TH0, *const TA = TA0;
+    double *const TR = TR0, *const Tmu = Tmu0, *const TMu = TMu0;
+    const double* const P = P0;
+    const std::int64_t* const perm = perm0;
+    const std::int64_t* const V = V0;
+    const std::int64_t* const N = N0;
+    const double* const R = R0;
     std::int64_t n_exact = 0;
     RadiusStats rst;
     for (std::int64_t t = b; t < e; ++t) {
@@ -454,23 +492,34 @@ struct EdgeRecord {
 // that first sets its bit in `claim` at its lowest-id tet.
 template <bool kShared, class Emit>
 void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint8_t* mark,
-                std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact,
+                std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact_out,
                 Emit&& emit) {
-  const double* P = w.Pl.data();
-  const std::int64_t* V = out.tet_v.data();
-  const std::int64_t* N = out.tet_n.data();
-  const double* R = out.tet_rho.data();
-  const bool* TA = out.tri_att.data();
-  const double* TR = out.tri_rho.data();
+  // Everything the walk reads, as local values: the mark stores (bytes) may alias anything,
+  // so values reached through references or a closure would be reloaded after each of them.
+  const double* const P = w.Pl.data();
+  const std::int64_t* const V = out.tet_v.data();
+  const std::int64_t* const N = out.tet_n.data();
+  const double* const R = out.tet_rho.data();
+  const bool* const TA = out.tri_att.data();
+  const double* const TR = out.tri_rho.data();
+  const std::uint8_t* const own = fi.own.data();
+  const std::uint32_t* const rel = fi.rel.data();
+  const std::int64_t* const base = fi.base.data();
   const double inf = std::numeric_limits<double>::infinity();
-  auto get = [&](std::int64_t t) -> std::uint8_t {
+  std::int64_t n_exact = 0;
+  auto get = [mark](std::int64_t t) -> std::uint8_t {
     if constexpr (kShared) return __atomic_load_n(&mark[t], __ATOMIC_RELAXED);
     return mark[t];
   };
-  auto set = [&](std::int64_t t, int e) {
+  auto set = [mark, get](std::int64_t t, int e) {
     const std::uint8_t m = std::uint8_t(get(t) | (1u << e));
     if constexpr (kShared) __atomic_store_n(&mark[t], m, __ATOMIC_RELAXED);
     else mark[t] = m;
+  };
+  // triangle id of face f of tet t when t owns it
+  auto tri_id = [own, rel, base](std::int64_t t, int f) -> std::int64_t {
+    return base[std::size_t(t >> FaceIndex::kGroupBits)] + std::int64_t(rel[std::size_t(t)]) +
+           kPop4[own[std::size_t(t)] & ((1u << f) - 1u)];
   };
   (void)claim;
   for (std::int64_t t0 = lo; t0 < hi; ++t0) {
@@ -491,19 +540,25 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
       // `cl` of cur.  Returns true when the walk comes back to t0 (interior edge), false at
       // the hull.  The triangle's id: the lower-id tet of the two owns the face.
       auto walk = [&](int ck, int cl) -> bool {
+        double lmu = mu, lMu = Mu;
+        bool latt = att;
+        std::int64_t ltmin = tmin, lexact = 0;
+        int lemin = emin;
         std::int64_t cur = t0, x = V[4 * cur + cl];
+        bool closed;
         for (;;) {
           const std::int64_t nxt = N[4 * cur + ck];
           if (nxt >= 0) {  // what the step after next reads (the walk is latency-bound)
             __builtin_prefetch(N + 4 * nxt);
             __builtin_prefetch(R + nxt);
-            __builtin_prefetch(&fi.rel[std::size_t(nxt)]);
+            __builtin_prefetch(rel + nxt);
           }
-          if (!att) att = attached_edge(pa, pb, P + 3 * x, n_exact);
+          if (!latt) latt = attached_edge(pa, pb, P + 3 * x, lexact);
           if (nxt < 0) {
-            const std::int64_t tid = fi.first(cur) + kPop4[fi.own[cur] & ((1u << ck) - 1u)];
-            mu = std::min(mu, TA[tid] ? R[cur] : TR[tid]);
-            return false;
+            const std::int64_t tid = tri_id(cur, ck);
+            lmu = std::min(lmu, TA[tid] ? R[cur] : TR[tid]);
+            closed = false;
+            break;
           }
           // locals of a, b, x in nxt (each there once), and of its fourth vertex
           const std::int64_t* wv = V + 4 * nxt;
@@ -511,20 +566,25 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
           const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
           const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
           const int im = 6 - ia - ib - ix;  // opposite the face shared with cur
-          const std::int64_t tid =
-              nxt > cur ? fi.first(cur) + kPop4[fi.own[cur] & ((1u << ck) - 1u)]
-                        : fi.first(nxt) + kPop4[fi.own[nxt] & ((1u << im) - 1u)];
+          const std::int64_t tid = nxt > cur ? tri_id(cur, ck) : tri_id(nxt, im);
+          const double rc = R[cur], rn = R[nxt];
           // low(triangle) = rho if not attached else mu (= min rho of its tets)
-          mu = std::min(mu, TA[tid] ? std::min(R[cur], R[nxt]) : TR[tid]);
-          if (nxt == t0) return true;
+          lmu = std::min(lmu, TA[tid] ? std::min(rc, rn) : TR[tid]);
+          if (nxt == t0) {
+            closed = true;
+            break;
+          }
           const int en = kEdgeIndex[ia][ib];
           set(nxt, en);
-          if (kShared && nxt < tmin) tmin = nxt, emin = en;
-          Mu = std::max(Mu, R[nxt]);
+          if (kShared && nxt < ltmin) ltmin = nxt, lemin = en;
+          lMu = std::max(lMu, rn);
           cur = nxt;
           ck = ix;
           x = wv[im];
         }
+        mu = lmu, Mu = lMu, att = latt, tmin = ltmin, emin = lemin;
+        n_exact += lexact;
+        return closed;
       };
       bool hull = false;
       if (!walk(kk, ll)) {
@@ -541,6 +601,7 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
       emit(EdgeRecord{a, b, std::min(half_length(pa, pb), mu), mu, Mu, hull, att});
     }
   }
+  n_exact_out += n_exact;
 }
 
 inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
