@@ -43,11 +43,17 @@ ROOT = Path(__file__).resolve().parents[1]
 PEER = Path(os.environ.get("ASH3D_PEERS", ROOT.parent / "shared" / "peers")) / "cgal_alpha3.cpp"
 
 METHODS = ["cgal_dt", "cgal_dt_par", "cgal_fixed", "cgal_regularized", "scipy_delaunay",
-           "kernel_seq", "kernel_par", "kernel_auto"]
+           "kernel_seq", "kernel_par", "kernel_auto", "spectrum", "job", "o3d", "o3d_ext"]
+#: Python-level rows (the package, not only the kernel): ``spectrum`` = AlphaSpectrum(points,
+#: backend="cgal"); ``job`` = that + ``.at(alpha).mesh()`` (manifold repair on); ``o3d`` =
+#: open3d's create_from_point_cloud_alpha_shape(pcd, alpha); ``o3d_ext`` = the drop-in.
+PACKAGE_METHODS = ("spectrum", "job", "o3d", "o3d_ext")
 LABELS = {
     "cgal_dt": "cgal dt", "cgal_dt_par": "cgal dt_par", "cgal_fixed": "cgal fixed",
     "cgal_regularized": "cgal regularized", "scipy_delaunay": "scipy Delaunay",
     "kernel_seq": "kernel seq", "kernel_par": "kernel par", "kernel_auto": "kernel auto",
+    "spectrum": "AlphaSpectrum", "job": "spectrum+at+mesh", "o3d": "open3d alpha",
+    "o3d_ext": "open3d_ext drop-in",
 }
 
 
@@ -93,7 +99,29 @@ _PY_CHILD = textwrap.dedent("""
     sys.path.insert(0, {root!r})
     points = np.load({path!r})
     method = {method!r}
-    if method == "scipy_delaunay":
+    alpha = {alpha!r}
+    if method in ("o3d", "o3d_ext"):
+        import open3d as o3d
+        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+        if method == "o3d":
+            make = o3d.geometry.TriangleMesh.create_from_point_cloud_alpha_shape
+        else:
+            import open3d_ext
+            make = open3d_ext.create_from_point_cloud_alpha_shape
+        t0 = time.perf_counter()
+        mesh = make(pcd, alpha)
+        dt = time.perf_counter() - t0
+        extra = {{"triangles": len(mesh.triangles)}}
+    elif method in ("spectrum", "job"):
+        from alphashape3d_plugins import AlphaSpectrum
+        t0 = time.perf_counter()
+        spec = AlphaSpectrum(points, backend="cgal")
+        extra = {{"cells": len(spec.tetrahedra), "t_spectrum": time.perf_counter() - t0}}
+        if method == "job":
+            mesh = spec.at(alpha).mesh()
+            extra["triangles"] = int(mesh.n_faces)
+        dt = time.perf_counter() - t0
+    elif method == "scipy_delaunay":
         from scipy.spatial import Delaunay
         t0 = time.perf_counter()
         tri = Delaunay(points)
@@ -140,13 +168,13 @@ def wait_for_idle(max_busy: float, timeout: float = 900.0) -> float:
 
 
 def run_one(method: str, npy: Path, raw: Path, alpha: float, exe: Path | None,
-            timeout: float) -> dict:
+            timeout: float, root: Path = ROOT) -> dict:
     """One measurement in a fresh process; ``{"timeout": seconds}`` if it ran too long.
     ``others`` is the share of the machine's CPU used by other processes meanwhile."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     before, c0 = cpu_jiffies(), resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
-        r = _run_one(method, npy, raw, alpha, exe, env, timeout)
+        r = _run_one(method, npy, raw, alpha, exe, env, timeout, root)
     except subprocess.TimeoutExpired:
         return {"timeout": timeout, "seconds": float("inf"), "peak_mib": float("nan")}
     after, c1 = cpu_jiffies(), resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -159,7 +187,7 @@ def run_one(method: str, npy: Path, raw: Path, alpha: float, exe: Path | None,
 
 
 def _run_one(method: str, npy: Path, raw: Path, alpha: float, exe: Path | None, env: dict,
-             timeout: float) -> dict:
+             timeout: float, root: Path = ROOT) -> dict:
     if method.startswith("cgal_"):
         assert exe is not None
         mode = method[len("cgal_"):]
@@ -169,7 +197,7 @@ def _run_one(method: str, npy: Path, raw: Path, alpha: float, exe: Path | None, 
         return {"seconds": js["t_total"], "peak_mib": js["peak_rss_kb"] / 1024,
                 "cells": js.get("num_finite_cells"), "phases": {
                     k: js[k] for k in ("t_triangulation", "t_alpha", "t_classify")}}
-    code = _PY_CHILD.format(root=str(ROOT), path=str(npy), method=method)
+    code = _PY_CHILD.format(root=str(root), path=str(npy), method=method, alpha=alpha)
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True, env=env, timeout=timeout).stdout
     return json.loads(out.strip().splitlines()[-1])
@@ -193,6 +221,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--wait-idle", type=float, default=None, metavar="BUSY",
                     help="before each measurement wait until the machine is less than BUSY "
                          "(0-1) busy over a second (a shared machine)")
+    ap.add_argument("--baseline", type=Path, default=None, metavar="DIR",
+                    help="also run the kernel and package rows from this source tree (e.g. "
+                         "an export of the previous commit with its built _kernel*.so): the "
+                         "'before' rows of a before/after table in one run")
     ap.add_argument("--timeout", type=float, default=900.0,
                     help="seconds per measurement before giving up on it (scipy on the sphere)")
     args = ap.parse_args(argv)
@@ -229,6 +261,14 @@ def main(argv: list[str] | None = None) -> int:
                         r = run_one(m, npy, raw, alpha, exe, args.timeout)
                         if m not in res or r["seconds"] < res[m]["seconds"]:
                             res[m] = r
+                        if args.baseline is not None and (m.startswith("kernel")
+                                                          or m in ("spectrum", "job", "o3d_ext")):
+                            if args.wait_idle is not None:
+                                wait_for_idle(args.wait_idle)
+                            rb = run_one(m, npy, raw, alpha, exe, args.timeout, args.baseline)
+                            key = "before " + m
+                            if key not in res or rb["seconds"] < res[key]["seconds"]:
+                                res[key] = rb
                 timed_out |= {m for m, r in res.items() if "timeout" in r}
                 records.append({"shape": shape, "n": len(pts), "alpha": alpha,
                                 "load_average": load_average(), "results": res})
@@ -237,6 +277,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         args.json.write_text(json.dumps(records, indent=1))
     return 0
+
+
+def label(m: str) -> str:
+    """Row label; ``before X`` rows come from ``--baseline``."""
+    return "  before" if m.startswith("before ") else LABELS[m]
 
 
 def print_table(shape: str, n: int, alpha: float, res: dict[str, dict]) -> None:
@@ -248,26 +293,29 @@ def print_table(shape: str, n: int, alpha: float, res: dict[str, dict]) -> None:
     print(f"\n{shape}, n = {n:,} (alpha = {alpha:.4g} for fixed/regularized), "
           f"load {load_average()}")
     print(f"{'method':<18}{'seconds':>10}{'peak MiB':>10}{'cells':>11}"
-          f"{'/ cgal dt':>11}{'/ fixed':>9}{'/ scipy':>9}{'others':>8}")
-    for m in METHODS:
+          f"{'/ cgal dt':>11}{'/ fixed':>9}{'/ scipy':>9}{'/ o3d':>8}{'others':>8}")
+    for m in [x for k in METHODS for x in (k, "before " + k)]:
         if m not in res:
             continue
         r = res[m]
         if "timeout" in r:
-            print(f"{LABELS[m]:<18}{'> ' + format(r['timeout'], '.0f'):>10}  (timed out)")
+            print(f"{label(m):<18}{'> ' + format(r['timeout'], '.0f'):>10}  (timed out)")
             continue
         if "skipped" in r:
-            print(f"{LABELS[m]:<18}{'-':>10}  (skipped: timed out at a smaller n)")
+            print(f"{label(m):<18}{'-':>10}  (skipped: timed out at a smaller n)")
             continue
         cells = f"{r['cells']:,}" if r.get("cells") is not None else "-"
         others = f"{100 * r['others']:.0f}%" if "others" in r else "-"
-        print(f"{LABELS[m]:<18}{r['seconds']:>10.3f}{r['peak_mib']:>10.0f}{cells:>11}"
+        print(f"{label(m):<18}{r['seconds']:>10.3f}{r['peak_mib']:>10.0f}{cells:>11}"
               f"{ratio(m, 'cgal_dt'):>11}{ratio(m, 'cgal_fixed'):>9}"
-              f"{ratio(m, 'scipy_delaunay'):>9}{others:>8}")
-    for m in ("kernel_seq", "kernel_par", "kernel_auto"):
+              f"{ratio(m, 'scipy_delaunay'):>9}{ratio(m, 'o3d'):>8}{others:>8}")
+        if "t_spectrum" in r and m.endswith("job"):
+            print(f"  {label(m)}: spectrum {r['t_spectrum']:.3f} s, at + mesh "
+                  f"{r['seconds'] - r['t_spectrum']:.3f} s, {r.get('triangles')} triangles")
+    for m in [x for k in ("kernel_seq", "kernel_par", "kernel_auto") for x in (k, "before " + k)]:
         if m in res and "phases" in res[m]:
             ph = res[m]["phases"]
-            print(f"  {LABELS[m]} phases: " + ", ".join(
+            print(f"  {label(m)} phases: " + ", ".join(
                 f"{k} {ph[k]:.3f}" for k in ("triangulation", "tetrahedra", "triangles",
                                              "edges"))
                   + f" (parallel triangulation={ph.get('parallel_triangulation')},"

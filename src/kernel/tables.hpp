@@ -243,8 +243,9 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
       for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
       using HTraits =
           CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<Point>::type>;
+      // the middle policy: cheaper than the median one, and only locality matters here
       CGAL::hilbert_sort(order.begin(), order.end(), HTraits(CGAL::make_property_map(pts)),
-                         CGAL::Hilbert_sort_median_policy());
+                         CGAL::Hilbert_sort_middle_policy());
       for (std::size_t k = 0; k < order.size(); ++k) {
         rank_of[order[k]] = std::int64_t(k);
         w.perm[k] = std::int64_t(order[k]);
@@ -268,26 +269,31 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
   }
   for (std::size_t i = 0; i < std::size_t(n); ++i) start[i + 1] += start[i];
   const std::int64_t T = start[std::size_t(n)];
+  // the finite cells in the container's (memory) order
   std::vector<typename DT::Cell_handle> cells(static_cast<std::size_t>(T));
+  std::size_t j = 0;
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     if (c->info() < 0) continue;
-    const std::int64_t t = start[std::size_t(c->info())]++;
-    c->info() = t;
-    cells[std::size_t(t)] = c;
+    c->info() = start[std::size_t(c->info())]++;
+    cells[j++] = c;
   }
   std::vector<std::int64_t>().swap(start);
   out.T = T;
   out.tet_v = Buf<std::int64_t>(std::size_t(T), 4);
   out.tet_n = Buf<std::int64_t>(std::size_t(T), 4);
-  std::int64_t* V = out.tet_v.data();
-  std::int64_t* N = out.tet_n.data();
-  // rows in id order: writes in order, reads of nearby cells
+  std::int64_t* const V = out.tet_v.data();
+  std::int64_t* const N = out.tet_n.data();
+  // Cells read in memory order, rows written at their ids: a read of a cell in id order
+  // would be a cache miss per cell (ids follow the Hilbert curve, memory the insertion).
   for_range(T, par_tables, [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t t = b; t < e; ++t) {
-      const auto& c = cells[std::size_t(t)];
+    for (std::int64_t k = b; k < e; ++k) {
+      const auto c = cells[std::size_t(k)];
+      const std::int64_t t = c->info();
+      std::int64_t* const vr = V + 4 * t;
+      std::int64_t* const nr = N + 4 * t;
       for (int i = 0; i < 4; ++i) {
-        V[4 * t + i] = c->vertex(i)->info();  // rank for now; input row at the end
-        N[4 * t + i] = c->neighbor(i)->info();
+        vr[i] = c->vertex(i)->info();  // rank for now; input row at the end
+        nr[i] = c->neighbor(i)->info();
       }
     }
   });
