@@ -20,7 +20,11 @@ everything down (``--wait-idle 0.1`` waits for a quiet second before each measur
 
 Run: ``python benchmarks/bench_kernel.py`` (n = 1e4 1e5), ``--n 1e4 1e5 1e6``,
 ``--shape cube sphere``, ``--repeat 3``, ``--only kernel_seq kernel_par``, ``--json out.json``,
-``--timeout 900`` (seconds per measurement: scipy's qhull is very slow on the sphere).
+``--timeout 900`` (seconds per measurement: scipy's qhull is very slow on the sphere),
+``--baseline DIR`` (the same kernel and package rows from another source tree, e.g. the previous
+commit exported with its built module: before/after in one run). ``cpu s`` is the child
+process's user + system time (the Python rows include the interpreter's start and reading the
+points, ~0.3 s): on a loaded machine a steadier measure of the work than wall time.
 """
 
 from __future__ import annotations
@@ -183,6 +187,7 @@ def run_one(method: str, npy: Path, raw: Path, alpha: float, exe: Path | None,
         ours = (c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime) * ticks
         total = max(1, after[1] - before[1])
         r["others"] = max(0.0, (after[0] - before[0] - ours) / total)
+        r["cpu"] = c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime
     return r
 
 
@@ -285,15 +290,16 @@ def label(m: str) -> str:
 
 
 def print_table(shape: str, n: int, alpha: float, res: dict[str, dict]) -> None:
-    def ratio(a: str, b: str) -> str:
-        if a in res and b in res and 0 < res[b]["seconds"] < float("inf"):
-            return f"{res[a]['seconds'] / res[b]['seconds']:.2f}"
+    def ratio(a: str, b: str, key: str = "seconds") -> str:
+        if a in res and b in res and 0 < res[b].get(key, 0) < float("inf") and key in res[a]:
+            return f"{res[a][key] / res[b][key]:.2f}"
         return "-"
 
     print(f"\n{shape}, n = {n:,} (alpha = {alpha:.4g} for fixed/regularized), "
           f"load {load_average()}")
     print(f"{'method':<18}{'seconds':>10}{'peak MiB':>10}{'cells':>11}"
-          f"{'/ cgal dt':>11}{'/ fixed':>9}{'/ scipy':>9}{'/ o3d':>8}{'others':>8}")
+          f"{'/ cgal dt':>11}{'/ fixed':>9}{'/ scipy':>9}{'/ o3d':>8}{'others':>8}"
+          f"{'cpu s':>9}{'cpu/dt':>8}{'cpu/fixed':>10}{'cpu/o3d':>8}")
     for m in [x for k in METHODS for x in (k, "before " + k)]:
         if m not in res:
             continue
@@ -308,7 +314,9 @@ def print_table(shape: str, n: int, alpha: float, res: dict[str, dict]) -> None:
         others = f"{100 * r['others']:.0f}%" if "others" in r else "-"
         print(f"{label(m):<18}{r['seconds']:>10.3f}{r['peak_mib']:>10.0f}{cells:>11}"
               f"{ratio(m, 'cgal_dt'):>11}{ratio(m, 'cgal_fixed'):>9}"
-              f"{ratio(m, 'scipy_delaunay'):>9}{ratio(m, 'o3d'):>8}{others:>8}")
+              f"{ratio(m, 'scipy_delaunay'):>9}{ratio(m, 'o3d'):>8}{others:>8}"
+              f"{r.get('cpu', float('nan')):>9.2f}{ratio(m, 'cgal_dt', 'cpu'):>8}"
+              f"{ratio(m, 'cgal_fixed', 'cpu'):>10}{ratio(m, 'o3d', 'cpu'):>8}")
         if "t_spectrum" in r and m.endswith("job"):
             print(f"  {label(m)}: spectrum {r['t_spectrum']:.3f} s, at + mesh "
                   f"{r['seconds'] - r['t_spectrum']:.3f} s, {r.get('triangles')} triangles")
@@ -318,6 +326,8 @@ def print_table(shape: str, n: int, alpha: float, res: dict[str, dict]) -> None:
             print(f"  {label(m)} phases: " + ", ".join(
                 f"{k} {ph[k]:.3f}" for k in ("triangulation", "tetrahedra", "triangles",
                                              "edges"))
+                  + (f", serial part of the tables {ph['serial_tables']:.3f}"
+                     if "serial_tables" in ph else "")
                   + f" (parallel triangulation={ph.get('parallel_triangulation')},"
                   f" tables={ph.get('parallel_tables')})")
 

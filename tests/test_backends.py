@@ -79,6 +79,8 @@ def test_contract_accepts_both_backends(backend: str) -> None:
     ("tetra_rho", lambda t: t.tetra_rho.astype(np.float32), "expected float64"),
     ("tetra_vertices", lambda t: t.tetra_vertices[:, :3], "expected shape"),
     ("triangle_vertices", lambda t: t.triangle_vertices + 1000, "indices outside"),
+    ("edge_vertices", lambda t: t.edge_vertices - 1, "indices outside"),
+    ("tetra_volume", lambda t: -t.tetra_volume, "negative"),
     ("tetra_neighbors", lambda t: np.full_like(t.tetra_neighbors, -2), "indices outside"),
     ("triangle_rho", lambda t: t.triangle_mu * 2 + 1, "rho <= mu <= Mu"),
     ("edge_Mu", lambda t: t.edge_mu * 0.5 - 1, "rho <= mu <= Mu"),

@@ -164,5 +164,11 @@ class SpectrumTables:
 
 
 def _in_range(name: str, arr: NDArray[np.int64], lo: int, hi: int) -> None:
-    if arr.size and (int(arr.min()) < lo or int(arr.max()) >= hi):
+    if not arr.size:
+        return
+    if lo == 0:  # one pass: negative values are >= 2**63 as unsigned
+        bad = int(arr.view(np.uint64).max()) >= hi
+    else:
+        bad = int(arr.min()) < lo or int(arr.max()) >= hi
+    if bad:
         raise ContractError(f"{name}: indices outside {lo} .. {hi - 1}")

@@ -118,6 +118,7 @@ nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings) {
       tm[(std::string("cpu_") + kPhaseNames[ph]).c_str()] = out.times.cpu[ph];
       tm[(std::string("peak_rss_mib_") + kPhaseNames[ph]).c_str()] = out.times.peak[ph];
     }
+    tm["serial_tables"] = out.serial_tables;
     tm["total"] = t_total;
     tm["cpu_total"] = c_total;
     tm["triangle_exact_calls"] = out.tri_exact;

@@ -113,6 +113,9 @@ struct Tables {
   PhaseTimes times;
   PhaseTimer timer(Phase p) { return times.timer(p); }
   bool parallel_triangulation = false, parallel_tables = false;
+  // Wall seconds of the table passes' single-threaded steps (renumbering, the counting sort
+  // of the cells, the face-id prefix sum, the vertex reductions): Amdahl's serial part.
+  double serial_tables = 0;
 };
 
 // ------------------------------------------------------------------------------------------
@@ -230,6 +233,7 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
         " rows are exact duplicates of others (remove them first)");
 
   PhaseTimer tm2 = out.timer(kTetrahedra);
+  const double serial0 = now();
   // Ranks: the points' order along one Hilbert curve (not CGAL's insertion order, which is
   // multi-scale: rounds of Hilbert-sorted subsets, so that consecutive ranks of the early
   // rounds are far apart).  Tets sorted by their lowest rank then sit near their neighbours.
@@ -285,6 +289,7 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
   std::int64_t* const N = out.tet_n.data();
   // Cells read in memory order, rows written at their ids: a read of a cell in id order
   // would be a cache miss per cell (ids follow the Hilbert curve, memory the insertion).
+  out.serial_tables += now() - serial0;
   for_range(T, par_tables, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t k = b; k < e; ++k) {
       const auto c = cells[std::size_t(k)];
@@ -380,6 +385,7 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
   const std::int64_t* const N0 = N;
   const double* const R0 = out.tet_rho.data();
   fi.N = N;
+  const double serial0 = now();
   fi.own.resize(std::size_t(T));
   fi.rel.resize(std::size_t(T));
   fi.base.resize(std::size_t(T >> FaceIndex::kGroupBits) + 1);
@@ -396,6 +402,7 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
     F += kPop4[m];
   }
   out.F = F;
+  out.serial_tables += now() - serial0;
   out.tri_v = Buf<std::int64_t>(std::size_t(F), 3);
   out.tri_t = Buf<std::int64_t>(std::size_t(F), 2);
   out.tri_o = Buf<std::int64_t>(std::size_t(F), 2);
@@ -683,6 +690,7 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
   std::vector<double>().swap(w.Pl);
 
   // Vertices: reductions over their edges, in rank order, then scattered to input rows.
+  double serial0 = now();
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> vmu(std::size_t(n), inf), vMu(std::size_t(n), -inf);
   std::vector<std::uint8_t> vhull(std::size_t(n), 0);
@@ -695,6 +703,7 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
       vhull[u] |= std::uint8_t(EH[k]);
     }
   }
+  out.serial_tables += now() - serial0;
   for_range(E, par, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t k = b; k < e; ++k) {
       const std::int64_t ia = perm[EV[2 * k]], ib = perm[EV[2 * k + 1]];
@@ -705,12 +714,14 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
   out.vert_hull = Buf<bool>(std::size_t(n), 0);
   out.vert_mu = Buf<double>(std::size_t(n), 0);
   out.vert_Mu = Buf<double>(std::size_t(n), 0);
+  serial0 = now();
   for (std::int64_t r = 0; r < n; ++r) {
     const std::size_t u = std::size_t(perm[r]);
     out.vert_hull[u] = vhull[std::size_t(r)] != 0;
     out.vert_mu[u] = vmu[std::size_t(r)];
     out.vert_Mu[u] = vMu[std::size_t(r)];
   }
+  out.serial_tables += now() - serial0;
 }
 
 // Give the freed triangulation back to the system before the big tables are allocated.
@@ -751,9 +762,11 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, Tables& ou
   release_free_memory(how.triangulation);
   checkpoint();
   PhaseTimer tm = out.timer(kTetrahedra);
+  const double serial0 = now();
   w.Pl.resize(3 * std::size_t(n));
   for (std::int64_t r = 0; r < n; ++r)
     std::memcpy(&w.Pl[3 * std::size_t(r)], P + 3 * w.perm[std::size_t(r)], 3 * sizeof(double));
+  out.serial_tables += now() - serial0;
   tetra_radii(w, out, par);
   tm.stop();
   checkpoint();
