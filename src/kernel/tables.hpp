@@ -3,7 +3,8 @@
 // One call, `compute(points, ...)`, triangulates the points with CGAL
 // (Exact_predicates_inexact_constructions_kernel) and derives every table of the alpha spectrum
 // (the model of the R package alphashape3d): tetrahedra, triangles, edges and vertices with rho
-// (circumradius), mu and Mu (the ends of the interval where the simplex is on the boundary),
+// (circumradius; tets also their volume), mu and Mu (the ends of the interval where the simplex
+// is on the boundary),
 // `on_hull` and `attached`.
 //
 // The triangulation type is a template parameter of `triangulate` only: it is the one phase
@@ -12,13 +13,13 @@
 // triangulation for weighted points) drops in there; its radii would need the weighted
 // formulas of geometry.hpp.
 //
-// Memory plan (it sets the order of the work): the returned tables alone take about 1.8 GiB at
+// Memory plan (it sets the order of the work): the returned tables alone take about 1.85 GiB at
 // n = 1e6 (uniform points), so the CGAL triangulation is converted to the tetrahedron tables
 // (vertices + neighbours) and destroyed before the triangle and edge tables are allocated.
 // Triangles and edges are then derived from the tables: triangle ids by a prefix sum over the
 // faces each tet "owns" (neighbour -1 or of larger id), edges by walking around each edge once
-// (a 6-bit mark per tet).  Vertices are renumbered by CGAL's insertion (Hilbert) order and tets
-// sorted by their lowest vertex, so that these passes read memory that is close together.
+// (a 6-bit mark per tet).  Vertices are renumbered along one Hilbert curve and tets sorted by
+// their lowest vertex, so that these passes read memory that is close together.
 //
 // Interrupts: `compute` calls `checkpoint()` from the calling thread every ~0.2 s of the
 // insertion and between phases; bindings.cpp makes it check Python's signals (Ctrl-C) and
@@ -149,9 +150,8 @@ constexpr int kEdgeEnds[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}}
 // ------------------------------------------------------------------------------------------
 // Phase 1: CGAL triangulation -> tetrahedron tables.  The triangulation dies on return.
 //
-// Internally vertices are numbered by their insertion rank (CGAL inserts in Hilbert order, and
-// the vertex container keeps creation order), and tets are sorted by their lowest-rank vertex
-// (a counting sort).  Neighbouring simplices then sit close in memory, which is what makes the
+// Internally vertices are numbered by their rank along a Hilbert curve (a sort after the
+// insertion), and tets are sorted by their lowest-rank vertex (a counting sort).  Neighbouring simplices then sit close in memory, which is what makes the
 // table passes below cache-friendly.  `perm[rank]` maps back to the input row.
 
 struct Work {
