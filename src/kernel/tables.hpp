@@ -34,7 +34,8 @@
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
-#include <CGAL/hilbert_sort.h>
+#include <CGAL/Hilbert_sort_3.h>
+#include <CGAL/Hilbert_policy_tags.h>
 #include <CGAL/property_map.h>
 #include <CGAL/spatial_sort.h>
 
@@ -52,11 +53,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -159,9 +162,37 @@ struct Work {
   std::vector<double> Pl;          // coordinates in rank order, (n, 3)
 };
 
+// The input rows in the order of one Hilbert curve through the points (not CGAL's insertion
+// order, which is multi-scale: rounds of Hilbert-sorted subsets, so that consecutive ranks of
+// the early rounds are far apart).  Tets sorted by their lowest rank then sit near their
+// neighbours in every table pass.  The middle policy (splits at the box's middle, no
+// nth_element) and no random shuffle: only locality matters here.
+inline void hilbert_order(const double* P, std::int64_t n, std::vector<std::int64_t>& order_out) {
+  std::vector<Point> pts(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = pt(P + 3 * i);
+  std::vector<std::size_t> order(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  using HTraits = CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<Point>::type>;
+  CGAL::Hilbert_sort_3<HTraits, CGAL::Hilbert_sort_middle_policy, CGAL::Sequential_tag>(
+      HTraits(CGAL::make_property_map(pts)))(order.begin(), order.end());
+  order_out.resize(std::size_t(n));
+  for (std::size_t k = 0; k < order.size(); ++k) order_out[k] = std::int64_t(order[k]);
+}
+
+// Joins a thread on every way out (an interrupt unwinds through here).
+struct Joiner {
+  std::thread t;
+  std::exception_ptr error;
+  ~Joiner() {
+    if (t.joinable()) t.join();
+  }
+};
+
 template <class DT>
 void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par_tables,
                  const Checkpoint& checkpoint) {
+  Joiner hilbert;  // declared first: joined after everything else has unwound
+  bool hilbert_done = false;
   std::vector<std::pair<Point, std::int64_t>> input;
   input.reserve(std::size_t(n));
   for (std::int64_t i = 0; i < n; ++i) input.emplace_back(pt(P + 3 * i), i);
@@ -213,6 +244,17 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
                                                Traits(CGAL::make_property_map(pts), K()));
     }
     checkpoint();  // the sort takes ~0.3 s per million points
+    // With threaded tables the ranks' Hilbert sort runs beside the (sequential) insertion.
+    if (par_tables) {
+      hilbert.t = std::thread([&]() {
+        try {
+          hilbert_order(P, n, w.perm);
+        } catch (...) {  // (bad_alloc) rethrown by the calling thread after the join
+          hilbert.error = std::current_exception();
+        }
+      });
+      hilbert_done = true;
+    }
     typename DT::Vertex_handle hint;
     for (std::size_t k = 0; k < order.size(); ++k) {
       const auto& pr = input[order[k]];
@@ -222,6 +264,8 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
     }
   }
   std::vector<std::pair<Point, std::int64_t>>().swap(input);
+  if (hilbert.t.joinable()) hilbert.t.join();
+  if (hilbert.error) std::rethrow_exception(hilbert.error);
   tm.stop();
 
   if (dt.dimension() < 3)
@@ -234,27 +278,13 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
 
   PhaseTimer tm2 = out.timer(kTetrahedra);
   const double serial0 = now();
-  // Ranks: the points' order along one Hilbert curve (not CGAL's insertion order, which is
-  // multi-scale: rounds of Hilbert-sorted subsets, so that consecutive ranks of the early
-  // rounds are far apart).  Tets sorted by their lowest rank then sit near their neighbours.
-  w.perm.resize(std::size_t(n));
+  // Ranks: the points' order along one Hilbert curve (hilbert_order, computed beside the
+  // insertion when the tables are threaded).
   {
+    if (!hilbert_done) hilbert_order(P, n, w.perm);
     std::vector<std::int64_t> rank_of(static_cast<std::size_t>(n));
-    {
-      std::vector<Point> pts(static_cast<std::size_t>(n));
-      for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = pt(P + 3 * i);
-      std::vector<std::size_t> order(static_cast<std::size_t>(n));
-      for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-      using HTraits =
-          CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<Point>::type>;
-      // the middle policy: cheaper than the median one, and only locality matters here
-      CGAL::hilbert_sort(order.begin(), order.end(), HTraits(CGAL::make_property_map(pts)),
-                         CGAL::Hilbert_sort_middle_policy());
-      for (std::size_t k = 0; k < order.size(); ++k) {
-        rank_of[order[k]] = std::int64_t(k);
-        w.perm[k] = std::int64_t(order[k]);
-      }
-    }
+    for (std::size_t k = 0; k < std::size_t(n); ++k)
+      rank_of[std::size_t(w.perm[k])] = std::int64_t(k);
     for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
       v->info() = rank_of[std::size_t(v->info())];
   }
