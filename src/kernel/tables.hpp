@@ -3,7 +3,8 @@
 // One call, `compute(points, ...)`, triangulates the points with CGAL
 // (Exact_predicates_inexact_constructions_kernel) and derives every table of the alpha spectrum
 // (the model of the R package alphashape3d): tetrahedra, triangles, edges and vertices with rho
-// (circumradius), mu and Mu (the ends of the interval where the simplex is on the boundary),
+// (circumradius; tets also their volume), mu and Mu (the ends of the interval where the simplex
+// is on the boundary),
 // `on_hull` and `attached`.
 //
 // The triangulation type is a template parameter of `triangulate` only: it is the one phase
@@ -12,13 +13,13 @@
 // triangulation for weighted points) drops in there; its radii would need the weighted
 // formulas of geometry.hpp.
 //
-// Memory plan (it sets the order of the work): the returned tables alone take about 1.8 GiB at
+// Memory plan (it sets the order of the work): the returned tables alone take about 1.85 GiB at
 // n = 1e6 (uniform points), so the CGAL triangulation is converted to the tetrahedron tables
 // (vertices + neighbours) and destroyed before the triangle and edge tables are allocated.
 // Triangles and edges are then derived from the tables: triangle ids by a prefix sum over the
 // faces each tet "owns" (neighbour -1 or of larger id), edges by walking around each edge once
-// (a 6-bit mark per tet).  Vertices are renumbered by CGAL's insertion (Hilbert) order and tets
-// sorted by their lowest vertex, so that these passes read memory that is close together.
+// (a 6-bit mark per tet).  Vertices are renumbered along one Hilbert curve and tets sorted by
+// their lowest vertex, so that these passes read memory that is close together.
 //
 // Interrupts: `compute` calls `checkpoint()` from the calling thread every ~0.2 s of the
 // insertion and between phases; bindings.cpp makes it check Python's signals (Ctrl-C) and
@@ -33,6 +34,8 @@
 #include <CGAL/Triangulation_cell_base_with_info_3.h>
 #include <CGAL/Triangulation_data_structure_3.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
+#include <CGAL/Hilbert_sort_3.h>
+#include <CGAL/Hilbert_policy_tags.h>
 #include <CGAL/property_map.h>
 #include <CGAL/spatial_sort.h>
 
@@ -50,11 +53,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -97,7 +102,7 @@ using Checkpoint = std::function<void()>;
 struct Tables {
   std::int64_t n = 0, T = 0, F = 0, E = 0;
   Buf<std::int64_t> tet_v, tet_n;
-  Buf<double> tet_rho;
+  Buf<double> tet_rho, tet_vol;
   Buf<std::int64_t> tri_v, tri_t, tri_o;
   Buf<bool> tri_hull, tri_att;
   Buf<double> tri_rho, tri_mu, tri_Mu;
@@ -112,6 +117,9 @@ struct Tables {
   PhaseTimes times;
   PhaseTimer timer(Phase p) { return times.timer(p); }
   bool parallel_triangulation = false, parallel_tables = false;
+  // Wall seconds of the table passes' single-threaded steps (renumbering, the counting sort
+  // of the cells, the face-id prefix sum, the vertex reductions): Amdahl's serial part.
+  double serial_tables = 0;
 };
 
 // ------------------------------------------------------------------------------------------
@@ -130,12 +138,10 @@ void for_range(std::int64_t n, bool parallel, const Body& body) {
   body(std::int64_t(0), n);
 }
 
+// The local index of x in a row that holds it (branch-free: the callers know it is there;
+// a data-dependent branch here mispredicts about half the time).
 inline int find4(const std::int64_t* row, std::int64_t x) {
-  if (row[0] == x) return 0;
-  if (row[1] == x) return 1;
-  if (row[2] == x) return 2;
-  if (row[3] == x) return 3;
-  return -1;
+  return (row[1] == x) + 2 * (row[2] == x) + 3 * (row[3] == x);
 }
 
 // popcount of a 4-bit face mask (no -mpopcnt in portable builds)
@@ -147,9 +153,8 @@ constexpr int kEdgeEnds[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}}
 // ------------------------------------------------------------------------------------------
 // Phase 1: CGAL triangulation -> tetrahedron tables.  The triangulation dies on return.
 //
-// Internally vertices are numbered by their insertion rank (CGAL inserts in Hilbert order, and
-// the vertex container keeps creation order), and tets are sorted by their lowest-rank vertex
-// (a counting sort).  Neighbouring simplices then sit close in memory, which is what makes the
+// Internally vertices are numbered by their rank along a Hilbert curve (a sort after the
+// insertion), and tets are sorted by their lowest-rank vertex (a counting sort).  Neighbouring simplices then sit close in memory, which is what makes the
 // table passes below cache-friendly.  `perm[rank]` maps back to the input row.
 
 struct Work {
@@ -157,9 +162,37 @@ struct Work {
   std::vector<double> Pl;          // coordinates in rank order, (n, 3)
 };
 
+// The input rows in the order of one Hilbert curve through the points (not CGAL's insertion
+// order, which is multi-scale: rounds of Hilbert-sorted subsets, so that consecutive ranks of
+// the early rounds are far apart).  Tets sorted by their lowest rank then sit near their
+// neighbours in every table pass.  The middle policy (splits at the box's middle, no
+// nth_element) and no random shuffle: only locality matters here.
+inline void hilbert_order(const double* P, std::int64_t n, std::vector<std::int64_t>& order_out) {
+  std::vector<Point> pts(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = pt(P + 3 * i);
+  std::vector<std::size_t> order(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  using HTraits = CGAL::Spatial_sort_traits_adapter_3<K, CGAL::Pointer_property_map<Point>::type>;
+  CGAL::Hilbert_sort_3<HTraits, CGAL::Hilbert_sort_middle_policy, CGAL::Sequential_tag>(
+      HTraits(CGAL::make_property_map(pts)))(order.begin(), order.end());
+  order_out.resize(std::size_t(n));
+  for (std::size_t k = 0; k < order.size(); ++k) order_out[k] = std::int64_t(order[k]);
+}
+
+// Joins a thread on every way out (an interrupt unwinds through here).
+struct Joiner {
+  std::thread t;
+  std::exception_ptr error;
+  ~Joiner() {
+    if (t.joinable()) t.join();
+  }
+};
+
 template <class DT>
 void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par_tables,
                  const Checkpoint& checkpoint) {
+  Joiner hilbert;  // declared first: joined after everything else has unwound
+  bool hilbert_done = false;
   std::vector<std::pair<Point, std::int64_t>> input;
   input.reserve(std::size_t(n));
   for (std::int64_t i = 0; i < n; ++i) input.emplace_back(pt(P + 3 * i), i);
@@ -211,6 +244,17 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
                                                Traits(CGAL::make_property_map(pts), K()));
     }
     checkpoint();  // the sort takes ~0.3 s per million points
+    // With threaded tables the ranks' Hilbert sort runs beside the (sequential) insertion.
+    if (par_tables) {
+      hilbert.t = std::thread([&]() {
+        try {
+          hilbert_order(P, n, w.perm);
+        } catch (...) {  // (bad_alloc) rethrown by the calling thread after the join
+          hilbert.error = std::current_exception();
+        }
+      });
+      hilbert_done = true;
+    }
     typename DT::Vertex_handle hint;
     for (std::size_t k = 0; k < order.size(); ++k) {
       const auto& pr = input[order[k]];
@@ -220,6 +264,8 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
     }
   }
   std::vector<std::pair<Point, std::int64_t>>().swap(input);
+  if (hilbert.t.joinable()) hilbert.t.join();
+  if (hilbert.error) std::rethrow_exception(hilbert.error);
   tm.stop();
 
   if (dt.dimension() < 3)
@@ -231,11 +277,16 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
         " rows are exact duplicates of others (remove them first)");
 
   PhaseTimer tm2 = out.timer(kTetrahedra);
-  w.perm.resize(std::size_t(n));
-  std::int64_t r = 0;
-  for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v) {
-    w.perm[std::size_t(r)] = v->info();
-    v->info() = r++;
+  const double serial0 = now();
+  // Ranks: the points' order along one Hilbert curve (hilbert_order, computed beside the
+  // insertion when the tables are threaded).
+  {
+    if (!hilbert_done) hilbert_order(P, n, w.perm);
+    std::vector<std::int64_t> rank_of(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < std::size_t(n); ++k)
+      rank_of[std::size_t(w.perm[k])] = std::int64_t(k);
+    for (auto v = dt.finite_vertices_begin(); v != dt.finite_vertices_end(); ++v)
+      v->info() = rank_of[std::size_t(v->info())];
   }
   const auto inf_v = dt.infinite_vertex();
   // key = lowest rank of the cell's vertices; counting sort of the finite cells by key
@@ -252,26 +303,32 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
   }
   for (std::size_t i = 0; i < std::size_t(n); ++i) start[i + 1] += start[i];
   const std::int64_t T = start[std::size_t(n)];
+  // the finite cells in the container's (memory) order
   std::vector<typename DT::Cell_handle> cells(static_cast<std::size_t>(T));
+  std::size_t j = 0;
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     if (c->info() < 0) continue;
-    const std::int64_t t = start[std::size_t(c->info())]++;
-    c->info() = t;
-    cells[std::size_t(t)] = c;
+    c->info() = start[std::size_t(c->info())]++;
+    cells[j++] = c;
   }
   std::vector<std::int64_t>().swap(start);
   out.T = T;
   out.tet_v = Buf<std::int64_t>(std::size_t(T), 4);
   out.tet_n = Buf<std::int64_t>(std::size_t(T), 4);
-  std::int64_t* V = out.tet_v.data();
-  std::int64_t* N = out.tet_n.data();
-  // rows in id order: writes in order, reads of nearby cells
+  std::int64_t* const V = out.tet_v.data();
+  std::int64_t* const N = out.tet_n.data();
+  // Cells read in memory order, rows written at their ids: a read of a cell in id order
+  // would be a cache miss per cell (ids follow the Hilbert curve, memory the insertion).
+  out.serial_tables += now() - serial0;
   for_range(T, par_tables, [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t t = b; t < e; ++t) {
-      const auto& c = cells[std::size_t(t)];
+    for (std::int64_t k = b; k < e; ++k) {
+      const auto c = cells[std::size_t(k)];
+      const std::int64_t t = c->info();
+      std::int64_t* const vr = V + 4 * t;
+      std::int64_t* const nr = N + 4 * t;
       for (int i = 0; i < 4; ++i) {
-        V[4 * t + i] = c->vertex(i)->info();  // rank for now; input row at the end
-        N[4 * t + i] = c->neighbor(i)->info();
+        vr[i] = c->vertex(i)->info();  // rank for now; input row at the end
+        nr[i] = c->neighbor(i)->info();
       }
     }
   });
@@ -286,7 +343,9 @@ inline void tetra_radii(const Work& w, Tables& out, bool par) {
   const std::int64_t* perm = w.perm.data();
   const std::int64_t* V = out.tet_v.data();
   out.tet_rho = Buf<double>(std::size_t(out.T), 0);
+  out.tet_vol = Buf<double>(std::size_t(out.T), 0);
   double* R = out.tet_rho.data();
+  double* Vol = out.tet_vol.data();
   for_range(out.T, par, [&](std::int64_t b, std::int64_t e) {
     RadiusStats st;
     for (std::int64_t t = b; t < e; ++t) {
@@ -303,7 +362,11 @@ inline void tetra_radii(const Work& w, Tables& out, bool par) {
           odd = !odd;
         }
       if (odd) std::swap(rk[2], rk[3]);
-      R[t] = circumradius_tet(P + 3 * rk[0], P + 3 * rk[1], P + 3 * rk[2], P + 3 * rk[3], st);
+      // The volume from the same local coordinates (|det| / 6: positive but for rounding).
+      double det6;
+      R[t] = circumradius_tet(P + 3 * rk[0], P + 3 * rk[1], P + 3 * rk[2], P + 3 * rk[3], st,
+                              &det6);
+      Vol[t] = std::fabs(det6) / 6.0;
     }
     __atomic_fetch_add(&out.tet_radius.extended, st.extended, __ATOMIC_RELAXED);
     __atomic_fetch_add(&out.tet_radius.exact, st.exact, __ATOMIC_RELAXED);
@@ -344,13 +407,15 @@ inline void sort3(std::int64_t* idx, std::int64_t* rk) {
 }
 
 inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
-  const double* P = w.Pl.data();
-  const std::int64_t* perm = w.perm.data();
+  const double* const P0 = w.Pl.data();
+  const std::int64_t* const perm0 = w.perm.data();
   const std::int64_t T = out.T;
-  const std::int64_t* V = out.tet_v.data();
-  const std::int64_t* N = out.tet_n.data();
-  const double* R = out.tet_rho.data();
+  const std::int64_t* const V0 = out.tet_v.data();
+  const std::int64_t* const N = out.tet_n.data();
+  const std::int64_t* const N0 = N;
+  const double* const R0 = out.tet_rho.data();
   fi.N = N;
+  const double serial0 = now();
   fi.own.resize(std::size_t(T));
   fi.rel.resize(std::size_t(T));
   fi.base.resize(std::size_t(T >> FaceIndex::kGroupBits) + 1);
@@ -367,6 +432,7 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
     F += kPop4[m];
   }
   out.F = F;
+  out.serial_tables += now() - serial0;
   out.tri_v = Buf<std::int64_t>(std::size_t(F), 3);
   out.tri_t = Buf<std::int64_t>(std::size_t(F), 2);
   out.tri_o = Buf<std::int64_t>(std::size_t(F), 2);
@@ -375,11 +441,26 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
   out.tri_rho = Buf<double>(std::size_t(F), 0);
   out.tri_mu = Buf<double>(std::size_t(F), 0);
   out.tri_Mu = Buf<double>(std::size_t(F), 0);
-  std::int64_t *TV = out.tri_v.data(), *TT = out.tri_t.data(), *TO = out.tri_o.data();
-  bool *TH = out.tri_hull.data(), *TA = out.tri_att.data();
-  double *TR = out.tri_rho.data(), *Tmu = out.tri_mu.data(), *TMu = out.tri_Mu.data();
+  std::int64_t* const TV0 = out.tri_v.data();
+  std::int64_t* const TT0 = out.tri_t.data();
+  std::int64_t* const TO0 = out.tri_o.data();
+  bool* const TH0 = out.tri_hull.data();
+  bool* const TA0 = out.tri_att.data();
+  double* const TR0 = out.tri_rho.data();
+  double* const Tmu0 = out.tri_mu.data();
+  double* const TMu0 = out.tri_Mu.data();
   std::int64_t n_exact_total = 0;
   for_range(T, par, [&](std::int64_t b, std::int64_t e) {
+    // Local copies: the bool stores below may alias anything, so pointers read through the
+    // closure would be reloaded after each of them.
+    std::int64_t *const TV = TV0, *const TT = TT0, *const TO = TO0;
+    bool *const TH = TH0, *const TA = TA0;
+    double *const TR = TR0, *const Tmu = Tmu0, *const TMu = TMu0;
+    const double* const P = P0;
+    const std::int64_t* const perm = perm0;
+    const std::int64_t* const V = V0;
+    const std::int64_t* const N = N0;
+    const double* const R = R0;
     std::int64_t n_exact = 0;
     RadiusStats rst;
     for (std::int64_t t = b; t < e; ++t) {
@@ -454,23 +535,34 @@ struct EdgeRecord {
 // that first sets its bit in `claim` at its lowest-id tet.
 template <bool kShared, class Emit>
 void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint8_t* mark,
-                std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact,
+                std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact_out,
                 Emit&& emit) {
-  const double* P = w.Pl.data();
-  const std::int64_t* V = out.tet_v.data();
-  const std::int64_t* N = out.tet_n.data();
-  const double* R = out.tet_rho.data();
-  const bool* TA = out.tri_att.data();
-  const double* TR = out.tri_rho.data();
+  // Everything the walk reads, as local values: the mark stores (bytes) may alias anything,
+  // so values reached through references or a closure would be reloaded after each of them.
+  const double* const P = w.Pl.data();
+  const std::int64_t* const V = out.tet_v.data();
+  const std::int64_t* const N = out.tet_n.data();
+  const double* const R = out.tet_rho.data();
+  const bool* const TA = out.tri_att.data();
+  const double* const TR = out.tri_rho.data();
+  const std::uint8_t* const own = fi.own.data();
+  const std::uint32_t* const rel = fi.rel.data();
+  const std::int64_t* const base = fi.base.data();
   const double inf = std::numeric_limits<double>::infinity();
-  auto get = [&](std::int64_t t) -> std::uint8_t {
+  std::int64_t n_exact = 0;
+  auto get = [mark](std::int64_t t) -> std::uint8_t {
     if constexpr (kShared) return __atomic_load_n(&mark[t], __ATOMIC_RELAXED);
     return mark[t];
   };
-  auto set = [&](std::int64_t t, int e) {
+  auto set = [mark, get](std::int64_t t, int e) {
     const std::uint8_t m = std::uint8_t(get(t) | (1u << e));
     if constexpr (kShared) __atomic_store_n(&mark[t], m, __ATOMIC_RELAXED);
     else mark[t] = m;
+  };
+  // triangle id of face f of tet t when t owns it
+  auto tri_id = [own, rel, base](std::int64_t t, int f) -> std::int64_t {
+    return base[std::size_t(t >> FaceIndex::kGroupBits)] + std::int64_t(rel[std::size_t(t)]) +
+           kPop4[own[std::size_t(t)] & ((1u << f) - 1u)];
   };
   (void)claim;
   for (std::int64_t t0 = lo; t0 < hi; ++t0) {
@@ -491,19 +583,25 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
       // `cl` of cur.  Returns true when the walk comes back to t0 (interior edge), false at
       // the hull.  The triangle's id: the lower-id tet of the two owns the face.
       auto walk = [&](int ck, int cl) -> bool {
+        double lmu = mu, lMu = Mu;
+        bool latt = att;
+        std::int64_t ltmin = tmin, lexact = 0;
+        int lemin = emin;
         std::int64_t cur = t0, x = V[4 * cur + cl];
+        bool closed;
         for (;;) {
           const std::int64_t nxt = N[4 * cur + ck];
           if (nxt >= 0) {  // what the step after next reads (the walk is latency-bound)
             __builtin_prefetch(N + 4 * nxt);
             __builtin_prefetch(R + nxt);
-            __builtin_prefetch(&fi.rel[std::size_t(nxt)]);
+            __builtin_prefetch(rel + nxt);
           }
-          if (!att) att = attached_edge(pa, pb, P + 3 * x, n_exact);
+          if (!latt) latt = attached_edge(pa, pb, P + 3 * x, lexact);
           if (nxt < 0) {
-            const std::int64_t tid = fi.first(cur) + kPop4[fi.own[cur] & ((1u << ck) - 1u)];
-            mu = std::min(mu, TA[tid] ? R[cur] : TR[tid]);
-            return false;
+            const std::int64_t tid = tri_id(cur, ck);
+            lmu = std::min(lmu, TA[tid] ? R[cur] : TR[tid]);
+            closed = false;
+            break;
           }
           // locals of a, b, x in nxt (each there once), and of its fourth vertex
           const std::int64_t* wv = V + 4 * nxt;
@@ -511,20 +609,25 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
           const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
           const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
           const int im = 6 - ia - ib - ix;  // opposite the face shared with cur
-          const std::int64_t tid =
-              nxt > cur ? fi.first(cur) + kPop4[fi.own[cur] & ((1u << ck) - 1u)]
-                        : fi.first(nxt) + kPop4[fi.own[nxt] & ((1u << im) - 1u)];
+          const std::int64_t tid = nxt > cur ? tri_id(cur, ck) : tri_id(nxt, im);
+          const double rc = R[cur], rn = R[nxt];
           // low(triangle) = rho if not attached else mu (= min rho of its tets)
-          mu = std::min(mu, TA[tid] ? std::min(R[cur], R[nxt]) : TR[tid]);
-          if (nxt == t0) return true;
+          lmu = std::min(lmu, TA[tid] ? std::min(rc, rn) : TR[tid]);
+          if (nxt == t0) {
+            closed = true;
+            break;
+          }
           const int en = kEdgeIndex[ia][ib];
           set(nxt, en);
-          if (kShared && nxt < tmin) tmin = nxt, emin = en;
-          Mu = std::max(Mu, R[nxt]);
+          if (kShared && nxt < ltmin) ltmin = nxt, lemin = en;
+          lMu = std::max(lMu, rn);
           cur = nxt;
           ck = ix;
           x = wv[im];
         }
+        mu = lmu, Mu = lMu, att = latt, tmin = ltmin, emin = lemin;
+        n_exact += lexact;
+        return closed;
       };
       bool hull = false;
       if (!walk(kk, ll)) {
@@ -541,6 +644,7 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
       emit(EdgeRecord{a, b, std::min(half_length(pa, pb), mu), mu, Mu, hull, att});
     }
   }
+  n_exact_out += n_exact;
 }
 
 inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
@@ -616,6 +720,7 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
   std::vector<double>().swap(w.Pl);
 
   // Vertices: reductions over their edges, in rank order, then scattered to input rows.
+  double serial0 = now();
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> vmu(std::size_t(n), inf), vMu(std::size_t(n), -inf);
   std::vector<std::uint8_t> vhull(std::size_t(n), 0);
@@ -628,6 +733,7 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
       vhull[u] |= std::uint8_t(EH[k]);
     }
   }
+  out.serial_tables += now() - serial0;
   for_range(E, par, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t k = b; k < e; ++k) {
       const std::int64_t ia = perm[EV[2 * k]], ib = perm[EV[2 * k + 1]];
@@ -638,12 +744,14 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
   out.vert_hull = Buf<bool>(std::size_t(n), 0);
   out.vert_mu = Buf<double>(std::size_t(n), 0);
   out.vert_Mu = Buf<double>(std::size_t(n), 0);
+  serial0 = now();
   for (std::int64_t r = 0; r < n; ++r) {
     const std::size_t u = std::size_t(perm[r]);
     out.vert_hull[u] = vhull[std::size_t(r)] != 0;
     out.vert_mu[u] = vmu[std::size_t(r)];
     out.vert_Mu[u] = vMu[std::size_t(r)];
   }
+  out.serial_tables += now() - serial0;
 }
 
 // Give the freed triangulation back to the system before the big tables are allocated.
@@ -684,9 +792,11 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, Tables& ou
   release_free_memory(how.triangulation);
   checkpoint();
   PhaseTimer tm = out.timer(kTetrahedra);
+  const double serial0 = now();
   w.Pl.resize(3 * std::size_t(n));
   for (std::int64_t r = 0; r < n; ++r)
     std::memcpy(&w.Pl[3 * std::size_t(r)], P + 3 * w.perm[std::size_t(r)], 3 * sizeof(double));
+  out.serial_tables += now() - serial0;
   tetra_radii(w, out, par);
   tm.stop();
   checkpoint();
