@@ -46,7 +46,14 @@ from ..manifold import split_nonmanifold
 from ..mesh import TriangleMesh
 from ..tables import INTERIOR, REGULAR
 from . import worker
-from .partition import bounds, choose_grid, halo_width, open_source, partition
+from .partition import (
+    bounds,
+    choose_grid,
+    halo_width,
+    open_source,
+    partition,
+    tile_points_for_memory,
+)
 
 __all__ = ["TiledAlphaSpectrum", "TiledAlphaShape", "TileError"]
 
@@ -103,6 +110,16 @@ class _Run:
         except Exception:  # pragma: no cover - exotic clients
             return 1
 
+    def memory_limit(self) -> float | None:
+        """The smallest memory limit of the workers (bytes), None when they have none."""
+        try:
+            limits = [w.get("memory_limit") or 0
+                      for w in self.client.scheduler_info()["workers"].values()]
+        except Exception:  # pragma: no cover - exotic clients
+            return None
+        limits = [x for x in limits if x]
+        return float(min(limits)) if limits else None
+
     def map(self, label: str, fn: Callable[..., Any], tiles: list[int], *args: Any,
             per_tile: dict[int, tuple[Any, ...]] | None = None) -> dict[int, Any]:
         distributed = _require_distributed()
@@ -148,10 +165,13 @@ class TiledAlphaSpectrum:
         Largest alpha that will be asked for (a radius, > 0). It sets the halo: each tile
         holds every point within ``2 * alpha_max`` of its core box.
     tiles : (nx, ny, nz), optional
-        Tile grid over the bounding box. Default: boxes of about ``tile_points`` points.
+        Tile grid over the bounding box. Default: the grid of the least estimated wall time
+        whose tiles hold at most ``tile_points`` points each (halo included): few large tiles,
+        slabs when the cloud is small, at least one tile per worker.
     tile_points : int, optional
-        Target points per tile core when ``tiles`` is None (default 300 000: the kernel then
-        peaks well under 2 GB per worker).
+        Largest number of points in a tile, halo included, when ``tiles`` is None. Default:
+        from the workers' memory limit (a tile peaks at about 0.2 GB + 2.3 kB per point; it
+        may use 70% of the limit: 4.7e5 points at 2 GB), 4e5 when the workers have none.
     client : distributed.Client, optional
         Any Dask client (LocalCluster, dask-jobqueue, Kubernetes, SSH: the work directory must
         then be on a file system all workers see). Default: a ``LocalCluster`` with one
@@ -232,8 +252,10 @@ class TiledAlphaSpectrum:
         lo, hi = bounds(self.source)
         self.bounds = (lo, hi)
         halo = halo_width(self.alpha_max, lo, hi)
+        if tiles is None and tile_points is None:
+            tile_points = tile_points_for_memory(self._run.memory_limit())
         self.grid = choose_grid(lo, hi, self.n_points, halo, tiles=tiles,
-                                tile_points=tile_points)
+                                tile_points=tile_points, n_workers=self._run._n_workers())
         total = self.n_points
 
         def report(done: int) -> None:

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["TileGrid", "Source", "open_source", "choose_grid", "partition"]
+__all__ = ["TileGrid", "Source", "open_source", "choose_grid", "partition",
+           "tile_points_for_memory"]
 
 log = logging.getLogger(__name__)
 
@@ -170,19 +171,80 @@ def _array_source(arr: NDArray, what: str) -> Source:
 
 
 # ---------------------------------------------------------------------------------- the grid
+#: A worker building a tile peaks at about ``WORKER_BASE_BYTES + BYTES_PER_TILE_POINT * p``
+#: for a tile of ``p`` points, halo included (measured: docs/scale.md, "Per tile").
+WORKER_BASE_BYTES = 200_000_000
+BYTES_PER_TILE_POINT = 2_300
+#: Fraction of a worker's memory limit a tile may use (Dask pauses a worker at 0.8 of its
+#: limit and restarts it at 0.95).
+MEMORY_FRACTION = 0.7
+#: Tile points (halo included) without a memory limit to go by.
+DEFAULT_TILE_POINTS = 400_000
+
+
+def tile_points_for_memory(limit_bytes: float | None) -> int:
+    """Points per tile (halo included) whose build fits in ``MEMORY_FRACTION`` of a worker
+    memory limit of ``limit_bytes`` (None or 0: no limit known, ``DEFAULT_TILE_POINTS``)."""
+    if not limit_bytes:
+        return DEFAULT_TILE_POINTS
+    room = MEMORY_FRACTION * float(limit_bytes) - WORKER_BASE_BYTES
+    return int(max(10_000, room / BYTES_PER_TILE_POINT))
+
+
+def _axis_counts(limit: int) -> NDArray[np.int64]:
+    """Candidate tile counts along one axis: every count to 32, then steps of about 4%."""
+    small = np.arange(1, min(limit, 32) + 1)
+    if limit <= 32:
+        return small
+    big = np.unique(np.round(np.geomspace(33, limit, 120)).astype(np.int64))
+    return np.unique(np.r_[small, big])
+
+
+def estimate_tiles(ext: NDArray[np.float64], n: int, halo: float,
+                   counts: NDArray[np.int64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(points of the largest tile, total points over all tiles), halo included, of the
+    grids ``counts`` (k, 3) over a box of extents ``ext`` holding ``n`` uniform points."""
+    live = ext > 0
+    ext_l = np.where(live, ext, 1.0)
+    core = ext_l / counts
+    biggest = np.where(live, np.minimum(core + 2 * halo, ext_l) / ext_l, 1.0)
+    total = np.where(live, np.minimum(ext_l + 2 * halo * (counts - 1), counts * ext_l) / ext_l,
+                     counts)
+    return n * biggest.prod(axis=1), n * total.prod(axis=1)
+
+
 def choose_grid(lo: NDArray[np.float64], hi: NDArray[np.float64], n: int, halo: float, *,
-                tiles: tuple[int, int, int] | None, tile_points: int | None) -> TileGrid:
-    """Planes of an ``nx x ny x nz`` grid over the box [lo, hi]; without ``tiles``, boxes of
-    about ``tile_points`` points each (assuming uniform density)."""
+                tiles: tuple[int, int, int] | None, tile_points: int | None,
+                n_workers: int = 1) -> TileGrid:
+    """Planes of an ``nx x ny x nz`` grid over the box [lo, hi].
+
+    Without ``tiles``: among the grids whose largest tile (halo included, assuming uniform
+    density in the box) holds at most ``tile_points`` points (default
+    ``DEFAULT_TILE_POINTS``), the one of the least estimated wall time on ``n_workers``
+    workers, ``ceil(tiles / workers) * total points / tiles``: it trades the halo (fewer,
+    larger tiles; slabs when the cloud is small) against keeping every worker busy.
+    """
     ext = hi - lo
     if tiles is None:
-        target = int(tile_points or 300_000)
-        n_tiles = max(1, int(np.ceil(n / max(target, 1))))
+        target = float(tile_points or DEFAULT_TILE_POINTS)
+        workers = max(int(n_workers), 1)
         live = ext > 0
-        vol = float(np.prod(ext[live])) if live.any() else 1.0
-        edge = (vol / n_tiles) ** (1.0 / max(int(live.sum()), 1))
-        tiles = tuple(int(max(1, np.ceil(e / edge))) if e > 0 else 1  # type: ignore[assignment]
-                      for e in ext)
+        # enough tiles along each axis for tiles of `target` points even without halos
+        need = max(1.0, 4.0 * n / max(target, 1.0))
+        limit = int(min(max(np.ceil(need ** (1.0 / max(int(live.sum()), 1))) * 2, 2), 4096))
+        axes = [_axis_counts(limit) if live[a] else np.ones(1, dtype=np.int64)
+                for a in range(3)]
+        cand = np.stack([c.ravel() for c in np.meshgrid(*axes, indexing="ij")], axis=1)
+        biggest, total = estimate_tiles(ext, n, halo, cand)
+        n_t = cand.prod(axis=1)
+        wall = np.ceil(n_t / workers) * total / n_t
+        fits = biggest <= target
+        if fits.any():
+            score = np.where(fits, wall, np.inf)
+            best = int(np.lexsort((n_t, score))[0])
+        else:  # halos alone exceed the target: the grid of the smallest tiles
+            best = int(np.lexsort((n_t, biggest))[0])
+        tiles = tuple(int(c) for c in cand[best])  # type: ignore[assignment]
     assert tiles is not None
     if len(tiles) != 3 or any(int(t) < 1 for t in tiles):
         raise ValueError(f"tiles must be three positive integers (nx, ny, nz), got {tiles!r}")

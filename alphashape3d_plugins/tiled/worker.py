@@ -31,6 +31,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..backends.cgal import load_kernel
+from ..delaunay import cell_neighbors
 from ..orient import faces_into
 from ..tables import (
     EXTERIOR,
@@ -113,11 +114,52 @@ def sentinels(pts: NDArray[np.float64], alpha_max: float) -> NDArray[np.float64]
 
 
 # ---------------------------------------------------------------------------------- build
+class _Clock:
+    """Seconds per stage of a tile's work (reported in its summary, docs/scale.md)."""
+
+    def __init__(self) -> None:
+        self.t0 = self.last = time.perf_counter()
+        self.stages: dict[str, float] = {}
+
+    def __call__(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.stages[stage] = self.stages.get(stage, 0.0) + now - self.last
+        self.last = now
+
+    @property
+    def total(self) -> float:
+        return time.perf_counter() - self.t0
+
+
+def _unique_points(pts: NDArray[np.float64], ids: NDArray[np.int64]
+                   ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """(rows of the first copy of every distinct point, in global order; the unique row of
+    every input row). The file lists points by increasing global index, so a stable sort
+    keeps the first copy first."""
+    if not len(pts):
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    order = np.lexsort((pts[:, 2], pts[:, 1], pts[:, 0]))  # stable: ties in global order
+    srt = pts[order]
+    new = np.empty(len(pts), dtype=bool)
+    new[0] = True
+    np.any(srt[1:] != srt[:-1], axis=1, out=new[1:])
+    if new.all():  # no duplicates (the usual case): every row is its own first copy
+        return np.arange(len(pts), dtype=np.int64), np.arange(len(pts), dtype=np.int64)
+    group = np.cumsum(new) - 1
+    first = order[new]
+    perm = np.argsort(first)  # unique points in global order
+    rank = np.empty_like(perm)
+    rank[perm] = np.arange(len(perm))
+    local_of = np.empty(len(pts), dtype=np.int64)
+    local_of[order] = rank[group]
+    return first[perm], local_of
+
+
 def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> dict[str, Any]:
     """Triangulate tile ``k`` and store what it owns (see the module docstring)."""
     work = Path(workdir)
     _maybe_fail(work, k)
-    t_start = time.perf_counter()
+    clock = _Clock()
     g = TileGrid.from_dict(grid)
     d = tile_dir(work, k)
     d.mkdir(parents=True, exist_ok=True)
@@ -127,79 +169,94 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
         ids = np.fromfile(idf, dtype="<i8")
     else:
         pts, ids = np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
-    core_in = g.core_tile(pts) == k
+    clock("read")
+    tile_of = g.core_tile(pts)
+    core_in = tile_of == k
     # Duplicates: the first copy (smallest global index; the file is in input order).
-    if len(pts):
-        order = np.lexsort((ids, pts[:, 2], pts[:, 1], pts[:, 0]))
-        srt = pts[order]
-        new = np.r_[True, (srt[1:] != srt[:-1]).any(axis=1)]
-        group = np.cumsum(new) - 1
-        first = order[new]
-        perm = np.argsort(first)  # unique points in global order
-        rank = np.empty_like(perm)
-        rank[perm] = np.arange(len(perm))
-        rep = first[perm]
-        local_of = np.empty(len(pts), dtype=np.int64)
-        local_of[order] = rank[group]
-    else:
-        rep = np.zeros(0, dtype=np.int64)
-        local_of = np.zeros(0, dtype=np.int64)
-    upts = pts[rep]
-    uids = ids[rep]
-    ucore = core_in[rep]
+    rep, local_of = _unique_points(pts, ids)
+    plain = len(rep) == len(pts) and bool((rep == np.arange(len(pts))).all())
+    upts = pts if plain else pts[rep]
+    uids = ids if plain else ids[rep]
+    ucore = core_in if plain else core_in[rep]
     m = len(upts)
     allp = np.ascontiguousarray(np.r_[upts, sentinels(upts, alpha_max)])
+    clock("prepare")
     t = dict(_kernel().spectrum(allp, parallel=False))
+    clock("kernel")
+    small = np.int32 if len(allp) < 2**31 and len(t["tetra_vertices"]) < 2**31 else np.int64
+    core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]  # sentinels are never in the core
+    amax = alpha_max
 
-    tv, tn, trho = t["tetra_vertices"], t["tetra_neighbors"], t["tetra_rho"]
-    small = np.int32 if len(allp) < 2**31 and len(tv) < 2**31 else np.int64
+    # cells: all of them (point location), the owned ones with radius <= alpha_max
+    del t["tetra_neighbors"]  # rebuilt from the cells if contains() is ever asked
+    tv = t.pop("tetra_vertices").astype(small)
+    trho = t.pop("tetra_rho")
     tmin = tv.min(axis=1)
-    own_t = np.flatnonzero((tmin < m) & ucore[np.minimum(tmin, m - 1) if m else 0]
-                           & (trho <= alpha_max)) if m else np.zeros(0, dtype=np.int64)
+    own_t = np.flatnonzero(core_pad[tmin] & (trho <= amax))
+    del tmin
+    _save(d, pts=allp, ids=uids, core=ucore, owner=tile_of if plain else tile_of[rep],
+          tv=tv, trho=trho, own_t=own_t)
+    clock("cells")
 
-    def low(prefix: str) -> NDArray[np.float64]:
-        return np.where(t[prefix + "_attached"], t[prefix + "_mu"],  # type: ignore[return-value]
-                        t[prefix + "_rho"])
+    # triangles with a core vertex and entry value <= alpha_max (the others are EXTERIOR at
+    # every allowed alpha); with the first cell and its opposite vertex, for orientation
+    fv = t.pop("triangle_vertices")
+    fatt = t.pop("triangle_attached")
+    frho, fmu = t.pop("triangle_rho"), t.pop("triangle_mu")
+    keep = np.where(fatt, fmu, frho) <= amax
+    keep &= fv[:, 2] < m  # rows are sorted: the largest vertex last (no sentinel)
+    keep &= core_pad[fv].any(axis=1)
+    fkeep = np.flatnonzero(keep)
+    del keep
+    fMu = t.pop("triangle_Mu")[fkeep]
+    fMu[t.pop("triangle_on_hull")[fkeep] | (fMu > amax)] = _INF
+    ft0 = t.pop("triangle_tetra")[fkeep, 0]
+    fo0 = t.pop("triangle_opposite")[fkeep, 0]
+    fv = fv[fkeep]
+    n_tri_owned = int(np.count_nonzero(core_pad[fv[:, 0]]))
+    _save(d, fv=fv.astype(small), ft0=ft0.astype(small), fo0=fo0.astype(small),
+          fatt=fatt[fkeep], frho=_cap(frho[fkeep], amax), fmu=_cap(fmu[fkeep], amax), fMu=fMu)
+    del fv, fatt, frho, fmu, fMu, ft0, fo0, fkeep
+    clock("triangles")
 
-    core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]
+    ev = t.pop("edge_vertices")
+    eatt = t.pop("edge_attached")
+    erho, emu = t.pop("edge_rho"), t.pop("edge_mu")
+    keep = np.where(eatt, emu, erho) <= amax
+    keep &= ev[:, 1] < m
+    keep &= core_pad[ev[:, 0]] | core_pad[ev[:, 1]]
+    ekeep = np.flatnonzero(keep)
+    del keep
+    eMu = t.pop("edge_Mu")[ekeep]
+    eMu[t.pop("edge_on_hull")[ekeep] | (eMu > amax)] = _INF
+    ev = ev[ekeep]
+    n_edge_owned = int(np.count_nonzero(core_pad[ev[:, 0]]))
+    _save(d, ev=ev.astype(small), eatt=eatt[ekeep], erho=_cap(erho[ekeep], amax),
+          emu=_cap(emu[ekeep], amax), eMu=eMu)
+    del ev, eatt, erho, emu, eMu, ekeep
+    clock("edges")
 
-    def top(prefix: str) -> NDArray[np.float64]:
-        mu_top = t[prefix + "_Mu"]
-        return np.where(t[prefix + "_on_hull"] | (mu_top > alpha_max), _INF, mu_top)
-
-    def cap(x: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.where(x > alpha_max, _INF, x)
-
-    fv = t["triangle_vertices"]
-    fkeep = np.flatnonzero(core_pad[fv].any(axis=1) & (fv.max(axis=1) < m)
-                           & (low("triangle") <= alpha_max))
-    ev = t["edge_vertices"]
-    ekeep = np.flatnonzero(core_pad[ev].any(axis=1) & (ev.max(axis=1) < m)
-                           & (low("edge") <= alpha_max))
     # the core input points (duplicates included) and their unique row
     inp = np.flatnonzero(core_in)
-    vm = t["vertex_mu"][:m]
-    vtop = np.where(t["vertex_on_hull"][:m] | (t["vertex_Mu"][:m] > alpha_max), _INF,
-                    t["vertex_Mu"][:m])
-    _save(d, pts=allp, ids=uids, core=ucore, owner=g.core_tile(upts),
-          tv=tv.astype(small), tn=tn.astype(small), trho=trho, own_t=own_t,
-          fv=fv[fkeep].astype(small), ft=t["triangle_tetra"][fkeep].astype(small),
-          fo=t["triangle_opposite"][fkeep].astype(small),
-          fatt=t["triangle_attached"][fkeep], frho=cap(t["triangle_rho"][fkeep]),
-          fmu=cap(t["triangle_mu"][fkeep]), fMu=top("triangle")[fkeep],
-          ev=ev[ekeep].astype(small), eatt=t["edge_attached"][ekeep],
-          erho=cap(t["edge_rho"][ekeep]), emu=cap(t["edge_mu"][ekeep]),
-          eMu=top("edge")[ekeep],
-          vmu=cap(vm), vMu=vtop, inp_ids=ids[inp], inp_row=local_of[inp])
+    vMu = t.pop("vertex_Mu")[:m]
+    vMu[t.pop("vertex_on_hull")[:m] | (vMu > amax)] = _INF
+    _save(d, vmu=_cap(t.pop("vertex_mu")[:m], amax), vMu=vMu, inp_ids=ids[inp],
+          inp_row=local_of[inp])
+    clock("vertices")
     summary = {"tile": k, "points": int(len(pts)), "core_points": int(len(inp)),
                "unique": int(m), "core_unique": int(ucore.sum()), "cells": int(len(tv)),
-               "tetrahedra": int(len(own_t)),
-               "triangles": int(np.count_nonzero(core_pad[fv[fkeep, 0]])),
-               "edges": int(np.count_nonzero(core_pad[ev[ekeep, 0]])),
-               "seconds": time.perf_counter() - t_start, "peak_rss_mb": _peak_mb(),
-               "worker_pid": os.getpid()}
+               "tetrahedra": int(len(own_t)), "triangles": n_tri_owned, "edges": n_edge_owned,
+               "seconds": clock.total, "stage_seconds": clock.stages,
+               "peak_rss_mb": _peak_mb(), "worker_pid": os.getpid()}
     (d / "summary.json").write_text(json.dumps(summary))
     return summary
+
+
+def _cap(x: NDArray[np.float64], alpha_max: float) -> NDArray[np.float64]:
+    """Values above alpha_max as inf ("above alpha_max": not decided by the tile)."""
+    x = np.array(x, dtype=np.float64)
+    x[x > alpha_max] = _INF
+    return x
 
 
 # ---------------------------------------------------------------------------------- one alpha
@@ -222,16 +279,16 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     d = tile_dir(work, k)
     out = shape_dir(work, tag, k)
     out.mkdir(parents=True, exist_ok=True)
-    (pts, ids, core, tv, trho, own_t, fv, ft, fo, fatt, frho, fmu, fMu, ev, eatt, erho, emu,
+    (pts, ids, core, trho, own_t, fv, ft0, fo0, fatt, frho, fmu, fMu, ev, eatt, erho, emu,
      eMu, vmu, vMu, inp_ids, inp_row) = _load(
-        d, "pts", "ids", "core", "tv", "trho", "own_t", "fv", "ft", "fo", "fatt", "frho",
+        d, "pts", "ids", "core", "trho", "own_t", "fv", "ft0", "fo0", "fatt", "frho",
         "fmu", "fMu", "ev", "eatt", "erho", "emu", "eMu", "vmu", "vMu", "inp_ids", "inp_row")
+    tv, = _load(d, "tv", mmap=True)  # only the owned cells and those beside regular faces
     m = len(ids)
-    tv = tv.astype(np.int64)
     fv = fv.astype(np.int64)
     ev = ev.astype(np.int64)
     # tetrahedra
-    cells = tv[own_t]
+    cells = tv[own_t].astype(np.int64)
     tstate = classify_tetrahedra(trho[own_t], alpha)
     inside = tstate == INTERIOR
     vol = _volumes(pts, cells[inside])
@@ -243,9 +300,9 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     nrm = np.cross(pts[fv[reg, 1]] - a, pts[fv[reg, 2]] - a)
     area = float(0.5 * np.linalg.norm(nrm, axis=1).sum())
     # outward orientation, read off the first incident cell's vertex order (as the core)
-    ftt = ft[reg].astype(np.int64)
-    first_in = (ftt[:, 1] < 0) | (trho[ftt[:, 0]] < alpha)
-    into0 = faces_into(tv[ftt[:, 0]], fv[reg], fo[reg, 0].astype(np.int64))
+    f0 = ft0[reg].astype(np.int64)
+    first_in = trho[f0] < alpha  # a kept triangle is never on the tile's hull (sentinels)
+    into0 = faces_into(tv[f0].astype(np.int64), fv[reg], fo0[reg].astype(np.int64))
     faces = fv[reg].copy()
     turn = into0 == first_in
     faces[turn] = faces[turn][:, [0, 2, 1]]
@@ -312,6 +369,20 @@ def lookup_roots(workdir: str, k: int, tag: str, gids: NDArray[np.int64]) -> NDA
     return core_root[pos]
 
 
+def _neighbors(d: Path, tv: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The cells' neighbours (face opposite vertex i), rebuilt from the cells on the first
+    ``contains`` of the tile and kept in its folder (the build does not store them: most
+    runs never locate points)."""
+    path = d / "tn.npy"
+    if path.exists():
+        return np.ascontiguousarray(np.load(path), dtype=np.int64)
+    tn = cell_neighbors(tv)
+    tmp = d / f"tn-{os.getpid()}.npy"
+    np.save(tmp, tn.astype(np.int32 if len(tv) < 2**31 else np.int64))
+    os.replace(tmp, path)
+    return tn
+
+
 def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float64]
                   ) -> NDArray[np.bool_]:
     """Exact membership of queries whose core tile is ``k``: inside or on a closed cell of
@@ -321,9 +392,9 @@ def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float6
         return np.zeros(0, dtype=bool)
     kernel = _kernel()
     d = tile_dir(workdir, k)
-    pts, tv, tn, trho = _load(d, "pts", "tv", "tn", "trho")
+    pts, tv, trho = _load(d, "pts", "tv", "trho")
     tv = np.ascontiguousarray(tv, dtype=np.int64)
-    tn = np.ascontiguousarray(tn, dtype=np.int64)
+    tn = _neighbors(d, tv)
     q = np.ascontiguousarray(queries, dtype=np.float64)
     from scipy.spatial import cKDTree
 
