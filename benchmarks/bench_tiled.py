@@ -1,19 +1,23 @@
 """Benchmark of the tiled spectrum (issue 15); ratios measured in one run.
 
-    python benchmarks/bench_tiled.py [--n 10000000] [--n-mono 1000000] [--workers 2]
-                                     [--tile-points 300000] [--json out.json]
+    python benchmarks/bench_tiled.py [--n 1000000 10000000] [--n-mono 1000000] [--workers 2]
+                                     [--memory-limit 2GB] [--tile-points P] [--baseline DIR]
+                                     [--json out.json]
 
-1. Monolithic ``AlphaSpectrum(backend="cgal")`` on ``--n-mono`` uniform points: time, points/s.
-2. ``AlphaSpectrum`` on ``--n`` points: refused by the memory check (or not).
-3. ``TiledAlphaSpectrum`` on ``--n`` points on a LocalCluster of ``--workers`` workers (2 GB
-   memory limit each): wall time including the partition pass, points/s, its ratio to (1),
-   peak resident memory of every worker, per-tile time and memory against tile size.
-4. Halo overhead (halo points / core points) against alpha_max / tile edge (partition only).
-5. A projection of the wall time on 16, 64 and 256 workers from the measured per-tile work
-   (a projection, not a measurement).
+1. Monolithic ``AlphaSpectrum(backend="cgal").at(alpha).volume`` on ``--n-mono`` uniform
+   points: time, points/s (its TBB table passes use both cores).
+2. For every ``--n``: ``AlphaSpectrum`` refused by the memory check (or not), when n > n-mono;
+   then ``TiledAlphaSpectrum(...).at(alpha).volume`` on a fresh LocalCluster of ``--workers``
+   single-threaded workers with ``--memory-limit`` each (started before the clock): wall time
+   including the partition pass, points/s and its ratio to (1), the peak resident set (VmHWM)
+   of every worker process, per-tile size, time (kernel and the rest) and peak.
+   ``--baseline DIR``: the same tiled run, in a child process importing the package from the
+   checkout DIR (e.g. a worktree of the previous commit), right after, for a before/after
+   ratio in the same run.
+3. Halo overhead (halo points / core points) against alpha_max / tile edge (partition only).
 
-alpha: 2.5 x the mean spacing n^(-1/3) of the uniform unit cube (a solid shape), alpha_max =
-alpha. Prints Markdown tables (docs/scale.md has those of the last run).
+Uniform points in the unit cube; alpha = alpha_max = 3 mean spacings, 3 n^(-1/3). The machine
+load (``os.getloadavg``) is recorded before and after every step. Prints Markdown tables.
 """
 
 from __future__ import annotations
@@ -23,17 +27,33 @@ import gc
 import json
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
 import warnings
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _root() -> Path:
+    for i, arg in enumerate(sys.argv):
+        if arg == "--root" and i + 1 < len(sys.argv):
+            return Path(sys.argv[i + 1]).resolve()
+    return ROOT
+
+
+sys.path.insert(0, str(_root()))
 
 from alphashape3d_plugins import AlphaSpectrum  # noqa: E402
+
+
+def load() -> float:
+    return round(os.getloadavg()[0], 2)
 
 
 def _rss_peak_mb() -> float:
@@ -42,22 +62,31 @@ def _rss_peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def mono(n: int, seed: int) -> dict:
-    pts = np.random.default_rng(seed).random((n, 3))
-    alpha = 2.5 * n ** (-1 / 3)
+def uniform(n: int, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).random((n, 3))
+
+
+def spacing_alpha(n: int) -> float:
+    return 3.0 * n ** (-1 / 3)
+
+
+def mono(n: int, seed: int) -> dict[str, Any]:
+    pts = uniform(n, seed)
+    alpha = spacing_alpha(n)
+    l0 = load()
     t0 = time.perf_counter()
     spec = AlphaSpectrum(pts, backend="cgal")
     vol = spec.at(alpha).volume
     dt = time.perf_counter() - t0
     out = {"n": n, "alpha": alpha, "seconds": dt, "points_per_s": n / dt, "volume": vol,
-           "peak_rss_mb": _rss_peak_mb()}
+           "peak_rss_mb": _rss_peak_mb(), "load": [l0, load()]}
     del spec
     gc.collect()
     return out
 
 
 def refused(n: int, seed: int) -> str:
-    pts = np.random.default_rng(seed).random((n, 3))
+    pts = uniform(n, seed)
     try:
         AlphaSpectrum(pts, backend="cgal")
     except MemoryError as exc:
@@ -65,18 +94,27 @@ def refused(n: int, seed: int) -> str:
     return "NOT refused"
 
 
-def tiled(n: int, seed: int, workers: int, tile_points: int) -> dict:
+def _worker_peak() -> float:
+    from alphashape3d_plugins.tiled.worker import _peak_mb
+
+    return _peak_mb()
+
+
+def tiled(n: int, seed: int, workers: int, memory_limit: str,
+          tile_points: int | None) -> dict[str, Any]:
     import distributed
 
     from alphashape3d_plugins.tiled import TiledAlphaSpectrum
 
-    pts = np.random.default_rng(seed).random((n, 3))
-    alpha = 2.5 * n ** (-1 / 3)
+    pts = uniform(n, seed)
+    alpha = spacing_alpha(n)
     cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
-                                       memory_limit="2GB", dashboard_address=":0")
+                                       memory_limit=memory_limit, dashboard_address=":0")
     client = distributed.Client(cluster)
+    client.run(lambda: sys.path.insert(0, str(_root())))
     work = Path(tempfile.mkdtemp(prefix="bench-tiled-"))
     try:
+        l0 = load()
         t0 = time.perf_counter()
         stamps: dict[str, float] = {}
 
@@ -84,25 +122,32 @@ def tiled(n: int, seed: int, workers: int, tile_points: int) -> dict:
             if done >= total:
                 stamps[stage] = time.perf_counter() - t0
 
+        kw: dict[str, Any] = {}
+        if tile_points:
+            kw["tile_points"] = tile_points
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            ts = TiledAlphaSpectrum(pts, alpha, tile_points=tile_points, client=client,
-                                    workdir=work, progress=progress)
+            ts = TiledAlphaSpectrum(pts, alpha, client=client, workdir=work, progress=progress,
+                                    **kw)
         t_build = time.perf_counter() - t0
         s = ts.at(alpha)
         vol = s.volume
         dt = time.perf_counter() - t0
+        l1 = load()
         disk = sum(f.stat().st_size for f in work.rglob("*") if f.is_file())
+        peaks = client.run(_worker_peak)
         summ = list(ts.tile_summaries.values())
-        res = {"n": n, "alpha": alpha, "tiles": list(ts.grid.shape), "n_tiles": ts.n_tiles,
-               "seconds": dt, "build_seconds": t_build, "partition_seconds":
-               stamps.get("partition"), "points_per_s": n / dt, "volume": vol,
-               "halo_overhead": ts.halo_overhead, "disk_bytes": disk,
-               "worker_peak_mb": {}, "tile_rows": []}
+        res: dict[str, Any] = {
+            "n": n, "alpha": alpha, "tiles": list(ts.grid.shape), "n_tiles": ts.n_tiles,
+            "seconds": dt, "build_seconds": t_build,
+            "partition_seconds": stamps.get("partition"), "points_per_s": n / dt,
+            "volume": vol, "halo_overhead": ts.halo_overhead, "disk_bytes": disk,
+            "worker_peak_mb": sorted(float(v) for v in peaks.values()), "load": [l0, l1],
+            "tile_rows": []}
         for t in summ:
-            res["worker_peak_mb"][str(t["worker_pid"])] = max(
-                res["worker_peak_mb"].get(str(t["worker_pid"]), 0.0), t["peak_rss_mb"])
-            res["tile_rows"].append([t["points"], t["seconds"], t["peak_rss_mb"]])
+            stages = t.get("stage_seconds", {})
+            res["tile_rows"].append([t["points"], t["core_points"], t["seconds"],
+                                     stages.get("kernel", float("nan")), t["peak_rss_mb"]])
         ts.close()
         return res
     finally:
@@ -114,7 +159,7 @@ def tiled(n: int, seed: int, workers: int, tile_points: int) -> dict:
 def halo_table(n: int, seed: int, tiles: int) -> list[list[float]]:
     from alphashape3d_plugins.tiled.partition import choose_grid, halo_width, open_source, partition
 
-    pts = np.random.default_rng(seed).random((n, 3))
+    pts = uniform(n, seed)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     rows = []
     edge = float((hi - lo).max()) / tiles
@@ -127,56 +172,83 @@ def halo_table(n: int, seed: int, tiles: int) -> list[list[float]]:
             counts = partition(open_source(pts), grid, work)
         finally:
             shutil.rmtree(work, ignore_errors=True)
-        rows.append([ratio, float(counts.sum() / n - 1.0), (1 + 4 * ratio) ** 3 - 1])
+        interior = counts.reshape(tiles, tiles, tiles)[1:-1, 1:-1, 1:-1]
+        core = n / tiles**3
+        rows.append([ratio, float(counts.sum() / n - 1.0),
+                     float(interior.mean() / core - 1.0) if interior.size else float("nan"),
+                     (1 + 4 * ratio) ** 3 - 1])
     return rows
+
+
+def print_tiled(t: dict[str, Any], mono_pps: float, label: str = "tiled") -> None:
+    ratio = t["points_per_s"] / mono_pps
+    print(f"{label} n={t['n']}: {t['seconds']:.1f} s (partition {t['partition_seconds']:.1f} s,"
+          f" build {t['build_seconds']:.1f} s), {t['points_per_s']:.0f} points/s = "
+          f"{ratio:.2f} x monolithic; tiles {t['tiles']}; halo overhead "
+          f"{t['halo_overhead']:.2f}; worker peaks (MB) "
+          f"{[round(v) for v in t['worker_peak_mb']]}; disk {t['disk_bytes'] / 1e9:.2f} GB; "
+          f"load {t['load']}", flush=True)
+    rows = np.array(t["tile_rows"])
+    order = np.argsort(rows[:, 0])
+    print("\n| tile points (halo incl.) | core points | seconds | kernel s | peak MB |\n"
+          "|---|---|---|---|---|")
+    for q in np.unique(np.linspace(0, len(order) - 1, 6).astype(int)):
+        p, c, s, kern, m = rows[order[q]]
+        print(f"| {int(p)} | {int(c)} | {s:.2f} | {kern:.2f} | {m:.0f} |")
+    print(flush=True)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=10_000_000)
-    ap.add_argument("--n-mono", type=int, default=1_000_000)
+    ap.add_argument("--n", type=float, nargs="+", default=[1e6, 1e7])
+    ap.add_argument("--n-mono", type=float, default=1e6)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--tile-points", type=int, default=300_000)
-    ap.add_argument("--no-refusal", action="store_true",
-                    help="skip step 2 (at small --n it builds the whole spectrum)")
+    ap.add_argument("--memory-limit", default="2GB")
+    ap.add_argument("--tile-points", type=int, default=None)
+    ap.add_argument("--baseline", help="checkout to compare with (before/after in one run)")
+    ap.add_argument("--baseline-tile-points", type=int, default=None)
+    ap.add_argument("--root", help=argparse.SUPPRESS)
+    ap.add_argument("--only-tiled", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--no-halo", action="store_true")
     ap.add_argument("--json")
     a = ap.parse_args()
-    out: dict = {"cpus": os.cpu_count(), "load_before": os.getloadavg()}
-    out["mono"] = mono(a.n_mono, 0)
-    print(f"monolithic n={a.n_mono}: {out['mono']['seconds']:.1f} s, "
-          f"{out['mono']['points_per_s']:.0f} points/s, peak {out['mono']['peak_rss_mb']:.0f} MB",
-          flush=True)
-    out["refused"] = "skipped" if a.no_refusal else refused(a.n, 1)
-    print(f"AlphaSpectrum n={a.n}: {out['refused']}", flush=True)
-    gc.collect()
-    out["tiled"] = t = tiled(a.n, 1, a.workers, a.tile_points)
-    ratio = t["points_per_s"] / out["mono"]["points_per_s"]
-    out["ratio"] = ratio
-    print(f"tiled n={a.n}: {t['seconds']:.1f} s (partition {t['partition_seconds']:.1f} s), "
-          f"{t['points_per_s']:.0f} points/s = {ratio:.2f} x monolithic; tiles {t['tiles']}; "
-          f"halo overhead {t['halo_overhead']:.2f}; worker peaks (MB) "
-          f"{sorted(round(v) for v in t['worker_peak_mb'].values())}; disk "
-          f"{t['disk_bytes'] / 1e9:.2f} GB", flush=True)
-    rows = np.array(t["tile_rows"])
-    order = np.argsort(rows[:, 0])
-    print("\n| tile points (halo incl.) | seconds | peak MB |\n|---|---|---|")
-    for q in np.unique(np.linspace(0, len(order) - 1, 6).astype(int)):
-        p, s, m = rows[order[q]]
-        print(f"| {int(p)} | {s:.2f} | {m:.0f} |")
-    out["halo"] = halo_table(1_000_000, 2, 4)
-    print("\n| alpha_max / tile edge | halo points / core points | box estimate (1+4r)^3-1 |"
-          "\n|---|---|---|")
-    for r, h, est in out["halo"]:
-        print(f"| {r:g} | {h:.3f} | {est:.3f} |")
-    work = rows[:, 1].sum()
-    part = t["partition_seconds"] or 0.0
-    print("\n| workers | projected wall time (s) for n = "
-          f"{a.n:.0e} |\n|---|---|")
-    out["projection"] = {}
-    for w in (16, 64, 256):
-        wall = part + work / w + rows[:, 1].max()
-        out["projection"][w] = wall
-        print(f"| {w} | {wall:.1f} |")
+    if a.only_tiled:  # child of --baseline
+        res = tiled(int(a.n[0]), 1, a.workers, a.memory_limit, a.tile_points)
+        Path(a.json).write_text(json.dumps(res, default=float))
+        return
+    out: dict[str, Any] = {"cpus": os.cpu_count(), "load_before": os.getloadavg(), "runs": []}
+    m = out["mono"] = mono(int(a.n_mono), 0)
+    print(f"monolithic n={m['n']}: {m['seconds']:.1f} s, {m['points_per_s']:.0f} points/s, "
+          f"peak {m['peak_rss_mb']:.0f} MB, load {m['load']}", flush=True)
+    for n in (int(x) for x in a.n):
+        run: dict[str, Any] = {"n": n}
+        if n > a.n_mono:
+            run["refused"] = refused(n, 1)
+            print(f"AlphaSpectrum n={n}: {run['refused']}", flush=True)
+            gc.collect()
+        run["tiled"] = t = tiled(n, 1, a.workers, a.memory_limit, a.tile_points)
+        run["ratio"] = t["points_per_s"] / m["points_per_s"]
+        print_tiled(t, m["points_per_s"])
+        if a.baseline:
+            tmp = Path(tempfile.mkstemp(suffix=".json")[1])
+            cmd = [sys.executable, str(Path(__file__).resolve()), "--only-tiled", "--root",
+                   a.baseline, "--n", str(n), "--workers", str(a.workers), "--memory-limit",
+                   a.memory_limit, "--json", str(tmp)]
+            if a.baseline_tile_points:
+                cmd += ["--tile-points", str(a.baseline_tile_points)]
+            subprocess.run(cmd, check=True)
+            run["baseline"] = b = json.loads(tmp.read_text())
+            tmp.unlink()
+            print_tiled(b, m["points_per_s"], label=f"baseline {a.baseline}")
+            print(f"after / before throughput: {t['points_per_s'] / b['points_per_s']:.2f}\n",
+                  flush=True)
+        out["runs"].append(run)
+    if not a.no_halo:
+        out["halo"] = halo_table(1_000_000, 2, 4)
+        print("| alpha_max / tile edge | halo / core, all tiles | interior tiles | "
+              "box estimate (1+4r)^3-1 |\n|---|---|---|---|")
+        for r, h, hi, est in out["halo"]:
+            print(f"| {r:g} | {h:.3f} | {hi:.3f} | {est:.3f} |")
     out["load_after"] = os.getloadavg()
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=2, default=float))

@@ -364,6 +364,9 @@ class _Simplices:
         return int(np.count_nonzero(self.state == state))
 
 
+_SIMPLEX_FILES = {"tet", "tet_state", "tri", "tri_state", "edge", "edge_state", "inp_state"}
+
+
 class TiledAlphaShape:
     """The shape at one alpha of a :class:`TiledAlphaSpectrum` (use :meth:`~TiledAlphaSpectrum.at`).
 
@@ -394,8 +397,19 @@ class TiledAlphaShape:
         return sp._run.map("shape", worker.shape_tile, self._tiles, str(sp.workdir),
                            self.alpha, self._tag)
 
+    @cached_property
+    def _simplex_tables(self) -> bool:
+        """The owned simplex lists, written by the workers on first use."""
+        sp = self.spectrum
+        self._summaries  # noqa: B018 - computes the tiles first
+        sp._run.map("simplices", worker.simplices_tile, self._tiles, str(sp.workdir),
+                    self.alpha, self._tag)
+        return True
+
     def _gather(self, *names: str) -> list[NDArray]:
         self._summaries  # noqa: B018 - computes the tiles first
+        if set(names) & _SIMPLEX_FILES:
+            self._simplex_tables  # noqa: B018
         parts: list[list[NDArray]] = [[] for _ in names]
         for k in self._tiles:
             for i, n in enumerate(names):

@@ -43,7 +43,8 @@ from ..tables import (
 )
 from .partition import TileGrid, part_paths
 
-__all__ = ["build_tile", "shape_tile", "lookup_roots", "contains_tile", "ply_tile"]
+__all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
+           "ply_tile"]
 
 _INF = np.inf
 
@@ -203,11 +204,9 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     fv = t.pop("triangle_vertices")
     fatt = t.pop("triangle_attached")
     frho, fmu = t.pop("triangle_rho"), t.pop("triangle_mu")
-    keep = np.where(fatt, fmu, frho) <= amax
-    keep &= fv[:, 2] < m  # rows are sorted: the largest vertex last (no sentinel)
-    keep &= core_pad[fv].any(axis=1)
-    fkeep = np.flatnonzero(keep)
-    del keep
+    # (a simplex with a sentinel vertex has an entry value far above alpha_max)
+    fkeep = np.flatnonzero(np.where(fatt, fmu, frho) <= amax)
+    fkeep = fkeep[core_pad[fv[fkeep]].any(axis=1)]
     fMu = t.pop("triangle_Mu")[fkeep]
     fMu[t.pop("triangle_on_hull")[fkeep] | (fMu > amax)] = _INF
     ft0 = t.pop("triangle_tetra")[fkeep, 0]
@@ -222,11 +221,8 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     ev = t.pop("edge_vertices")
     eatt = t.pop("edge_attached")
     erho, emu = t.pop("edge_rho"), t.pop("edge_mu")
-    keep = np.where(eatt, emu, erho) <= amax
-    keep &= ev[:, 1] < m
-    keep &= core_pad[ev[:, 0]] | core_pad[ev[:, 1]]
-    ekeep = np.flatnonzero(keep)
-    del keep
+    ekeep = np.flatnonzero(np.where(eatt, emu, erho) <= amax)
+    ekeep = ekeep[core_pad[ev[ekeep]].any(axis=1)]
     eMu = t.pop("edge_Mu")[ekeep]
     eMu[t.pop("edge_on_hull")[ekeep] | (eMu > amax)] = _INF
     ev = ev[ekeep]
@@ -271,18 +267,18 @@ def shape_dir(workdir: str | Path, tag: str, k: int) -> Path:
 
 
 def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
-    """Classify tile ``k``'s owned simplices at ``alpha``; store them (global indices), the
-    oriented regular faces and the local components; return counts, sums and the links of
-    local components to vertices of other tiles."""
+    """Classify tile ``k``'s owned simplices at ``alpha``; store the oriented regular faces
+    and the local components (the simplex lists: :func:`simplices_tile`, on demand); return
+    counts, sums and the links of local components to vertices of other tiles."""
     work = Path(workdir)
     _maybe_fail(work, k)
     d = tile_dir(work, k)
     out = shape_dir(work, tag, k)
     out.mkdir(parents=True, exist_ok=True)
     (pts, ids, core, trho, own_t, fv, ft0, fo0, fatt, frho, fmu, fMu, ev, eatt, erho, emu,
-     eMu, vmu, vMu, inp_ids, inp_row) = _load(
+     eMu, inp_ids, inp_row) = _load(
         d, "pts", "ids", "core", "trho", "own_t", "fv", "ft0", "fo0", "fatt", "frho",
-        "fmu", "fMu", "ev", "eatt", "erho", "emu", "eMu", "vmu", "vMu", "inp_ids", "inp_row")
+        "fmu", "fMu", "ev", "eatt", "erho", "emu", "eMu", "inp_ids", "inp_row")
     tv, = _load(d, "tv", mmap=True)  # only the owned cells and those beside regular faces
     m = len(ids)
     fv = fv.astype(np.int64)
@@ -310,7 +306,6 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     # edges
     estate = classify_faces(np.isinf(eMu), eatt, erho, emu, eMu, alpha)
     eown = core[ev[:, 0]]
-    vstate = classify_vertices(np.isinf(vMu), vmu, vMu, alpha)
     # local components over every kept edge of the complex (each has a core vertex, so its
     # state is the whole cloud's); roots are core vertices
     cx = ev[estate != EXTERIOR]
@@ -339,13 +334,8 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     np.minimum.at(r_first, ri, inp_ids[proot >= 0])
     r_vol = np.bincount(np.searchsorted(roots, cvol_root), weights=vol,
                         minlength=len(roots)) if len(roots) else np.zeros(0)
-    own_f = np.flatnonzero(fown & (fstate != EXTERIOR))
-    own_e = np.flatnonzero(eown & (estate != EXTERIOR))
     vid = np.unique(faces)
-    _save(out, tet=ids[cells[tstate != EXTERIOR]], tet_state=tstate[tstate != EXTERIOR],
-          tri=ids[fv[own_f]], tri_state=fstate[own_f], edge=ids[ev[own_e]],
-          edge_state=estate[own_e], inp_ids=inp_ids, inp_state=vstate[inp_row],
-          inp_root=proot, roots=roots, r_count=r_count,
+    _save(out, inp_ids=inp_ids, inp_root=proot, roots=roots, r_count=r_count,
           r_first=r_first, r_vol=r_vol,
           faces=ids[faces], face_low=flow, mesh_ids=ids[vid], mesh_pts=pts[vid],
           core_ids=ids[core], core_root=vroot[core])
@@ -356,6 +346,31 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     return {"tile": k, "volume": float(vol.sum()), "area": area, "counts": counts,
             "regular_faces": int(len(reg)), "n_roots": int(len(roots)), "links": links,
             "mesh_vertices": int(len(vid))}
+
+
+def simplices_tile(workdir: str, k: int, alpha: float, tag: str) -> int:
+    """Store tile ``k``'s owned non-EXTERIOR simplices at ``alpha`` (global indices and
+    states) and the state of its core input points, for the simplex lists of the shape
+    (asked for on demand: sums, components and meshes do not need them)."""
+    work = Path(workdir)
+    d = tile_dir(work, k)
+    out = shape_dir(work, tag, k)
+    out.mkdir(parents=True, exist_ok=True)
+    (ids, core, trho, own_t, fv, fatt, frho, fmu, fMu, ev, eatt, erho, emu, eMu, vmu, vMu,
+     inp_row) = _load(d, "ids", "core", "trho", "own_t", "fv", "fatt", "frho", "fmu", "fMu",
+                      "ev", "eatt", "erho", "emu", "eMu", "vmu", "vMu", "inp_row")
+    tv, = _load(d, "tv", mmap=True)
+    tstate = classify_tetrahedra(trho[own_t], alpha)
+    tin = own_t[tstate != EXTERIOR]
+    fstate = classify_faces(np.isinf(fMu), fatt, frho, fmu, fMu, alpha)
+    own_f = np.flatnonzero(core[fv[:, 0]] & (fstate != EXTERIOR))
+    estate = classify_faces(np.isinf(eMu), eatt, erho, emu, eMu, alpha)
+    own_e = np.flatnonzero(core[ev[:, 0]] & (estate != EXTERIOR))
+    vstate = classify_vertices(np.isinf(vMu), vmu, vMu, alpha)
+    _save(out, tet=ids[tv[tin]], tet_state=tstate[tstate != EXTERIOR],
+          tri=ids[fv[own_f]], tri_state=fstate[own_f], edge=ids[ev[own_e]],
+          edge_state=estate[own_e], inp_state=vstate[inp_row])
+    return int(len(tin))
 
 
 def lookup_roots(workdir: str, k: int, tag: str, gids: NDArray[np.int64]) -> NDArray[np.int64]:
