@@ -11,9 +11,9 @@
    single-threaded workers with ``--memory-limit`` each (started before the clock): wall time
    including the partition pass, points/s and its ratio to (1), the peak resident set (VmHWM)
    of every worker process, per-tile size, time (kernel and the rest) and peak.
-   ``--baseline DIR``: the same tiled run, in a child process importing the package from the
-   checkout DIR (e.g. a worktree of the previous commit), right after, for a before/after
-   ratio in the same run.
+   ``--baseline DIR``: the same tiled run (for n <= n-mono), in a child process importing the
+   package from the checkout DIR (e.g. an export of the previous commit), right after, for a
+   before/after ratio in the same run.
 3. Halo overhead (halo points / core points) against alpha_max / tile edge (partition only).
 
 Uniform points in the unit cube; alpha = alpha_max = 3 mean spacings, 3 n^(-1/3). The machine
@@ -229,7 +229,7 @@ def main() -> None:
         run["tiled"] = t = tiled(n, 1, a.workers, a.memory_limit, a.tile_points)
         run["ratio"] = t["points_per_s"] / m["points_per_s"]
         print_tiled(t, m["points_per_s"])
-        if a.baseline:
+        if a.baseline and n <= a.n_mono:
             tmp = Path(tempfile.mkstemp(suffix=".json")[1])
             cmd = [sys.executable, str(Path(__file__).resolve()), "--only-tiled", "--root",
                    a.baseline, "--n", str(n), "--workers", str(a.workers), "--memory-limit",
