@@ -16,6 +16,9 @@
    before/after ratio in the same run.
 3. Halo overhead (halo points / core points) against alpha_max / tile edge (partition only).
 
+``--sweep [SIZES]``: instead, per-tile build time, ``at(alpha)`` time, peak memory and disk
+against the tile size, one tile at a time in a fresh process.
+
 Uniform points in the unit cube; alpha = alpha_max = 3 mean spacings, 3 n^(-1/3). The machine
 load (``os.getloadavg``) is recorded before and after every step. Prints Markdown tables.
 """
@@ -180,6 +183,57 @@ def halo_table(n: int, seed: int, tiles: int) -> list[list[float]]:
     return rows
 
 
+def _one_tile(args: tuple[str, dict[str, Any], float]) -> dict[str, Any]:
+    """A fresh process: build tile 0 and classify it at alpha (the sweep's unit of work)."""
+    from alphashape3d_plugins.tiled import worker
+
+    work, grid, alpha = args
+    t0 = time.perf_counter()
+    res = worker.build_tile(work, 0, grid, alpha)
+    t1 = time.perf_counter()
+    worker.shape_tile(work, 0, alpha, "sweep")
+    res["shape_seconds"] = time.perf_counter() - t1
+    res["build_seconds"] = t1 - t0
+    res["peak_after_shape_mb"] = worker._peak_mb()
+    return res
+
+
+def sweep(sizes: list[int]) -> list[dict[str, Any]]:
+    """Per-tile time and memory against tile size: one tile of ``size`` uniform points
+    (no halo: a 1x1x1 grid), built and classified in a fresh spawned process."""
+    import multiprocessing as mp
+
+    from alphashape3d_plugins.tiled.partition import choose_grid, halo_width, open_source, partition
+
+    rows = []
+    ctx = mp.get_context("spawn")
+    for size in sizes:
+        pts = uniform(size, 5)
+        alpha = spacing_alpha(size)
+        work = Path(tempfile.mkdtemp(prefix="bench-sweep-"))
+        try:
+            src = open_source(pts)
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            grid = choose_grid(lo, hi, size, halo_width(alpha, lo, hi), tiles=(1, 1, 1),
+                               tile_points=None)
+            partition(src, grid, work)
+            l0 = load()
+            with ctx.Pool(1) as pool:
+                res = pool.map(_one_tile, [(str(work), grid.to_dict(), alpha)])[0]
+            disk = sum(f.stat().st_size for f in (work / "tiles").rglob("*") if f.is_file())
+            rows.append({"points": size, "build_seconds": res["build_seconds"],
+                         "stages": res["stage_seconds"], "shape_seconds": res["shape_seconds"],
+                         "peak_mb": res["peak_after_shape_mb"], "tile_bytes": disk,
+                         "load": [l0, load()]})
+            r = rows[-1]
+            print(f"| {size} | {r['build_seconds']:.2f} | {r['stages']['kernel']:.2f} | "
+                  f"{r['shape_seconds']:.2f} | {r['peak_mb']:.0f} | "
+                  f"{disk / size:.0f} | {r['load'][0]}-{r['load'][1]} |", flush=True)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+    return rows
+
+
 def print_tiled(t: dict[str, Any], mono_pps: float, label: str = "tiled") -> None:
     ratio = t["points_per_s"] / mono_pps
     print(f"{label} n={t['n']}: {t['seconds']:.1f} s (partition {t['partition_seconds']:.1f} s,"
@@ -210,6 +264,8 @@ def main() -> None:
     ap.add_argument("--root", help=argparse.SUPPRESS)
     ap.add_argument("--only-tiled", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--no-halo", action="store_true")
+    ap.add_argument("--sweep", type=float, nargs="*", default=None,
+                    help="only the per-tile sweep over these tile sizes")
     ap.add_argument("--json")
     a = ap.parse_args()
     if a.only_tiled:  # child of --baseline
@@ -217,6 +273,13 @@ def main() -> None:
         Path(a.json).write_text(json.dumps(res, default=float))
         return
     out: dict[str, Any] = {"cpus": os.cpu_count(), "load_before": os.getloadavg(), "runs": []}
+    if a.sweep is not None:
+        print("| tile points | build s | kernel s | at(alpha) s | peak MB | disk B/point | load |"
+              "\n|---|---|---|---|---|---|---|", flush=True)
+        out["sweep"] = sweep([int(x) for x in a.sweep or (5e4, 1e5, 2e5, 4e5, 8e5)])
+        if a.json:
+            Path(a.json).write_text(json.dumps(out, indent=2, default=float))
+        return
     m = out["mono"] = mono(int(a.n_mono), 0)
     print(f"monolithic n={m['n']}: {m['seconds']:.1f} s, {m['points_per_s']:.0f} points/s, "
           f"peak {m['peak_rss_mb']:.0f} MB, load {m['load']}", flush=True)

@@ -399,3 +399,31 @@ def test_cli_compute_tiled(client, tmp_path):
         assert len(faces) == mono.mesh(manifold=False).n_faces
     assert any(n.startswith("build") for n in ui.notes)
     assert len(ui.lines) == 2
+
+
+def test_grid_from_memory():
+    """The default grid: tiles (halo included, uniform estimate) within the budget, at
+    least one per worker, slabs when the cloud is small against the budget."""
+    from alphashape3d_plugins.tiled.partition import (
+        choose_grid,
+        estimate_tiles,
+        tile_points_for_memory,
+    )
+
+    budget = tile_points_for_memory(2e9)
+    assert 4e5 < budget < 6e5
+    assert tile_points_for_memory(None) > 0
+    lo, hi = np.zeros(3), np.ones(3)
+    for n, halo, workers in ((1_000_000, 0.06, 2), (10_000_000, 0.028, 2),
+                             (10_000_000, 0.028, 64), (600_000, 0.07, 2)):
+        g = choose_grid(lo, hi, n, halo, tiles=None, tile_points=budget, n_workers=workers)
+        biggest, _ = estimate_tiles(hi - lo, n, halo, np.array([g.shape]))
+        assert biggest[0] <= budget
+        assert g.n_tiles >= workers
+    # half the budget's worth of points on 2 workers: two slabs, not a 3-d grid
+    g = choose_grid(lo, hi, budget, 0.02, tiles=None, tile_points=budget, n_workers=2)
+    assert sorted(g.shape) == [1, 1, 2]
+    # a flat (2.5D) cloud is never cut along its thin axis
+    g = choose_grid(lo, np.array([1000.0, 1000.0, 5.0]), 10_000_000, 2.0, tiles=None,
+                    tile_points=budget, n_workers=2)
+    assert g.shape[2] == 1

@@ -171,7 +171,7 @@ class TiledAlphaSpectrum:
     tile_points : int, optional
         Largest number of points in a tile, halo included, when ``tiles`` is None. Default:
         from the workers' memory limit (a tile peaks at about 0.2 GB + 2.3 kB per point; it
-        may use 70% of the limit: 4.7e5 points at 2 GB), 4e5 when the workers have none.
+        may use 70% of the limit: 5.2e5 points at 2 GB), 4e5 when the workers have none.
     client : distributed.Client, optional
         Any Dask client (LocalCluster, dask-jobqueue, Kubernetes, SSH: the work directory must
         then be on a file system all workers see). Default: a ``LocalCluster`` with one
