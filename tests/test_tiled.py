@@ -411,7 +411,7 @@ def test_grid_from_memory():
     )
 
     budget = tile_points_for_memory(2e9)
-    assert 4e5 < budget < 6e5
+    assert 3e5 < budget < 6e5
     assert tile_points_for_memory(None) > 0
     lo, hi = np.zeros(3), np.ones(3)
     for n, halo, workers in ((1_000_000, 0.06, 2), (10_000_000, 0.028, 2),

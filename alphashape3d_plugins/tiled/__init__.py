@@ -170,8 +170,8 @@ class TiledAlphaSpectrum:
         slabs when the cloud is small, at least one tile per worker.
     tile_points : int, optional
         Largest number of points in a tile, halo included, when ``tiles`` is None. Default:
-        from the workers' memory limit (a tile peaks at about 0.2 GB + 2.3 kB per point; it
-        may use 70% of the limit: 5.2e5 points at 2 GB), 4e5 when the workers have none.
+        from the workers' memory limit (a tile peaks at about 0.15 GB + 2.8 kB per point; it
+        may use 70% of the limit: 4.5e5 points at 2 GB), 4e5 when the workers have none.
     client : distributed.Client, optional
         Any Dask client (LocalCluster, dask-jobqueue, Kubernetes, SSH: the work directory must
         then be on a file system all workers see). Default: a ``LocalCluster`` with one

@@ -173,8 +173,8 @@ def _array_source(arr: NDArray, what: str) -> Source:
 # ---------------------------------------------------------------------------------- the grid
 #: A worker building a tile peaks at about ``WORKER_BASE_BYTES + BYTES_PER_TILE_POINT * p``
 #: for a tile of ``p`` points, halo included (measured: docs/scale.md, "Per tile").
-WORKER_BASE_BYTES = 200_000_000
-BYTES_PER_TILE_POINT = 2_300
+WORKER_BASE_BYTES = 150_000_000
+BYTES_PER_TILE_POINT = 2_800
 #: Fraction of a worker's memory limit a tile may use (Dask pauses a worker at 0.8 of its
 #: limit and restarts it at 0.95).
 MEMORY_FRACTION = 0.7

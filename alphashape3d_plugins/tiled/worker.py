@@ -206,12 +206,14 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     frho, fmu = t.pop("triangle_rho"), t.pop("triangle_mu")
     # (a simplex with a sentinel vertex has an entry value far above alpha_max)
     fkeep = np.flatnonzero(np.where(fatt, fmu, frho) <= amax)
-    fkeep = fkeep[core_pad[fv[fkeep]].any(axis=1)]
+    fv = fv[fkeep]
+    sel = core_pad[fv].any(axis=1)
+    fkeep, fv = fkeep[sel], fv[sel]
+    del sel
     fMu = t.pop("triangle_Mu")[fkeep]
     fMu[t.pop("triangle_on_hull")[fkeep] | (fMu > amax)] = _INF
     ft0 = t.pop("triangle_tetra")[fkeep, 0]
     fo0 = t.pop("triangle_opposite")[fkeep, 0]
-    fv = fv[fkeep]
     n_tri_owned = int(np.count_nonzero(core_pad[fv[:, 0]]))
     _save(d, fv=fv.astype(small), ft0=ft0.astype(small), fo0=fo0.astype(small),
           fatt=fatt[fkeep], frho=_cap(frho[fkeep], amax), fmu=_cap(fmu[fkeep], amax), fMu=fMu)
@@ -222,10 +224,12 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     eatt = t.pop("edge_attached")
     erho, emu = t.pop("edge_rho"), t.pop("edge_mu")
     ekeep = np.flatnonzero(np.where(eatt, emu, erho) <= amax)
-    ekeep = ekeep[core_pad[ev[ekeep]].any(axis=1)]
+    ev = ev[ekeep]
+    sel = core_pad[ev].any(axis=1)
+    ekeep, ev = ekeep[sel], ev[sel]
+    del sel
     eMu = t.pop("edge_Mu")[ekeep]
     eMu[t.pop("edge_on_hull")[ekeep] | (eMu > amax)] = _INF
-    ev = ev[ekeep]
     n_edge_owned = int(np.count_nonzero(core_pad[ev[:, 0]]))
     _save(d, ev=ev.astype(small), eatt=eatt[ekeep], erho=_cap(erho[ekeep], amax),
           emu=_cap(emu[ekeep], amax), eMu=eMu)
