@@ -196,7 +196,7 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     own_t = np.flatnonzero(core_pad[tmin] & (trho <= amax))
     del tmin
     _save(d, pts=allp, ids=uids, core=ucore, owner=tile_of if plain else tile_of[rep],
-          tv=tv, trho=trho, own_t=own_t)
+          tv=tv, trho=trho, own_t=own_t, tvol=_volumes(allp, tv[own_t]))
     clock("cells")
 
     # triangles with a core vertex and entry value <= alpha_max (the others are EXTERIOR at
@@ -279,19 +279,18 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     d = tile_dir(work, k)
     out = shape_dir(work, tag, k)
     out.mkdir(parents=True, exist_ok=True)
-    (pts, ids, core, trho, own_t, fv, ft0, fo0, fatt, frho, fmu, fMu, ev, eatt, erho, emu,
-     eMu, inp_ids, inp_row) = _load(
-        d, "pts", "ids", "core", "trho", "own_t", "fv", "ft0", "fo0", "fatt", "frho",
-        "fmu", "fMu", "ev", "eatt", "erho", "emu", "eMu", "inp_ids", "inp_row")
-    tv, = _load(d, "tv", mmap=True)  # only the owned cells and those beside regular faces
+    (core, own_t, tvol, fv, ft0, fo0, fatt, frho, fmu, fMu, ev, eatt, erho, emu, eMu, inp_ids,
+     inp_row) = _load(
+        d, "core", "own_t", "tvol", "fv", "ft0", "fo0", "fatt", "frho", "fmu", "fMu", "ev",
+        "eatt", "erho", "emu", "eMu", "inp_ids", "inp_row")
+    # read only where needed: the owned cells, the cells and points of regular faces
+    pts, ids, tv, trho = _load(d, "pts", "ids", "tv", "trho", mmap=True)
     m = len(ids)
-    fv = fv.astype(np.int64)
-    ev = ev.astype(np.int64)
-    # tetrahedra
-    cells = tv[own_t].astype(np.int64)
-    tstate = classify_tetrahedra(trho[own_t], alpha)
+    # tetrahedra (volumes of the owned cells: computed by the build)
+    own_rho = trho[own_t]
+    tstate = classify_tetrahedra(own_rho, alpha)
     inside = tstate == INTERIOR
-    vol = _volumes(pts, cells[inside])
+    vol = tvol[inside]
     # triangles (kept: a core vertex, entry <= alpha_max); owned: lowest vertex in the core
     fstate = classify_faces(np.isinf(fMu), fatt, frho, fmu, fMu, alpha)
     fown = core[fv[:, 0]]
@@ -330,7 +329,7 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     links = np.stack([ids[halo_v], vroot[halo_v], owner[halo_v]], axis=1)
     # per input point of the core: root; per root: points, first input index, volume
     proot = vroot[inp_row]
-    cvol_root = vroot[cells[inside].min(axis=1)] if inside.any() else np.zeros(0, np.int64)
+    cvol_root = vroot[tv[own_t[inside]].min(axis=1)] if inside.any() else np.zeros(0, np.int64)
     roots = np.unique(vroot[core & in_cx])
     ri = np.searchsorted(roots, proot[proot >= 0])
     r_count = np.bincount(ri, minlength=len(roots)).astype(np.int64)
