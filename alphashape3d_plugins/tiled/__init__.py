@@ -59,6 +59,9 @@ __all__ = ["TiledAlphaSpectrum", "TiledAlphaShape", "TileError"]
 
 log = logging.getLogger(__name__)
 
+#: Most tasks per stage; beyond, tiles are batched several to a task.
+MAX_TASKS = 10_000
+
 #: Halo points per core point above which the tiling is pointless: AlphaSpectrum is better.
 HALO_WARN = 3.0
 
@@ -93,7 +96,8 @@ def _run_batch(fn: Callable[..., Any], items: list[tuple[int, tuple[Any, ...]]]
 
 
 class _Run:
-    """Submits the tiles in batches (a few per worker), waits, names the tile that failed.
+    """Submits the tiles (one per task, batched past ``MAX_TASKS``), waits, names the tile
+    that failed.
 
     Dask retries a failed batch once (``retries=1``); a worker that dies is replaced and its
     batch rescheduled. A tile that fails on both attempts raises :class:`TileError` naming it.
@@ -126,7 +130,9 @@ class _Run:
         run = next(self._ids)
         items = [(k, (*args[:1], k, *args[1:], *(per_tile[k] if per_tile else ())))
                  for k in tiles]
-        n_batches = min(len(items), 4 * self._n_workers())
+        # one tile per task (a tile is seconds of work: the task overhead, milliseconds, is
+        # nothing; progress, balance and retries are per tile), batches past MAX_TASKS
+        n_batches = min(len(items), max(MAX_TASKS, 4 * self._n_workers()))
         batches = [items[i::n_batches] for i in range(n_batches)] if items else []
         futs = {}
         for b, chunk in enumerate(batches):
