@@ -427,3 +427,13 @@ def test_grid_from_memory():
     g = choose_grid(lo, np.array([1000.0, 1000.0, 5.0]), 10_000_000, 2.0, tiles=None,
                     tile_points=budget, n_workers=2)
     assert g.shape[2] == 1
+
+
+def test_default_grid_equals_monolithic(client):
+    """The grid chosen from a point budget (tiles=None) gives the same shape."""
+    pts = random_cloud()
+    spec = AlphaSpectrum(pts, backend="cgal")
+    with TiledAlphaSpectrum(pts, 0.08, tile_points=len(pts) // 3, client=client) as ts:
+        assert ts.n_tiles >= 2
+        assert max(ts.tile_points) <= len(pts) // 3 * 1.5  # the uniform estimate, roughly
+        assert_same(ts.at(0.08), spec.at(0.08), pts, np.random.default_rng(3))
