@@ -62,6 +62,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--terrain")
     ap.add_argument("--uniform")
+    ap.add_argument("--uniform-halo", type=float, default=None,
+                    help="halo overhead for the 1e9 uniform projection (default: measured)")
     a = ap.parse_args()
     if a.terrain:
         m = from_terrain(json.loads(Path(a.terrain).read_text()))
@@ -69,6 +71,8 @@ def main() -> None:
         table("terrain (2.5D LiDAR-like, LAZ)", 1e9, m)
     if a.uniform:
         m = from_uniform(json.loads(Path(a.uniform).read_text()))
+        if a.uniform_halo is not None:
+            m["h"] = a.uniform_halo
         table(f"uniform cube (measured at {m['n_measured']:.0e})", 1e9, m)
 
 
