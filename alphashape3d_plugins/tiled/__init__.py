@@ -46,11 +46,21 @@ from ..manifold import split_nonmanifold
 from ..mesh import TriangleMesh
 from ..tables import INTERIOR, REGULAR
 from . import worker
-from .partition import bounds, choose_grid, halo_width, open_source, partition
+from .partition import (
+    bounds,
+    choose_grid,
+    halo_width,
+    open_source,
+    partition,
+    tile_points_for_memory,
+)
 
 __all__ = ["TiledAlphaSpectrum", "TiledAlphaShape", "TileError"]
 
 log = logging.getLogger(__name__)
+
+#: Most tasks per stage; beyond, tiles are batched several to a task.
+MAX_TASKS = 10_000
 
 #: Halo points per core point above which the tiling is pointless: AlphaSpectrum is better.
 HALO_WARN = 3.0
@@ -86,7 +96,8 @@ def _run_batch(fn: Callable[..., Any], items: list[tuple[int, tuple[Any, ...]]]
 
 
 class _Run:
-    """Submits the tiles in batches (a few per worker), waits, names the tile that failed.
+    """Submits the tiles (one per task, batched past ``MAX_TASKS``), waits, names the tile
+    that failed.
 
     Dask retries a failed batch once (``retries=1``); a worker that dies is replaced and its
     batch rescheduled. A tile that fails on both attempts raises :class:`TileError` naming it.
@@ -103,13 +114,25 @@ class _Run:
         except Exception:  # pragma: no cover - exotic clients
             return 1
 
+    def memory_limit(self) -> float | None:
+        """The smallest memory limit of the workers (bytes), None when they have none."""
+        try:
+            limits = [w.get("memory_limit") or 0
+                      for w in self.client.scheduler_info()["workers"].values()]
+        except Exception:  # pragma: no cover - exotic clients
+            return None
+        limits = [x for x in limits if x]
+        return float(min(limits)) if limits else None
+
     def map(self, label: str, fn: Callable[..., Any], tiles: list[int], *args: Any,
             per_tile: dict[int, tuple[Any, ...]] | None = None) -> dict[int, Any]:
         distributed = _require_distributed()
         run = next(self._ids)
         items = [(k, (*args[:1], k, *args[1:], *(per_tile[k] if per_tile else ())))
                  for k in tiles]
-        n_batches = min(len(items), 4 * self._n_workers())
+        # one tile per task (a tile is seconds of work: the task overhead, milliseconds, is
+        # nothing; progress, balance and retries are per tile), batches past MAX_TASKS
+        n_batches = min(len(items), max(MAX_TASKS, 4 * self._n_workers()))
         batches = [items[i::n_batches] for i in range(n_batches)] if items else []
         futs = {}
         for b, chunk in enumerate(batches):
@@ -148,10 +171,13 @@ class TiledAlphaSpectrum:
         Largest alpha that will be asked for (a radius, > 0). It sets the halo: each tile
         holds every point within ``2 * alpha_max`` of its core box.
     tiles : (nx, ny, nz), optional
-        Tile grid over the bounding box. Default: boxes of about ``tile_points`` points.
+        Tile grid over the bounding box. Default: the grid of the least estimated wall time
+        whose tiles hold at most ``tile_points`` points each (halo included): few large tiles,
+        slabs when the cloud is small, at least one tile per worker.
     tile_points : int, optional
-        Target points per tile core when ``tiles`` is None (default 300 000: the kernel then
-        peaks well under 2 GB per worker).
+        Largest number of points in a tile, halo included, when ``tiles`` is None. Default:
+        from the workers' memory limit (a tile peaks at about 0.15 GB + 2.8 kB per point; it
+        may use 70% of the limit: 4.5e5 points at 2 GB), 4e5 when the workers have none.
     client : distributed.Client, optional
         Any Dask client (LocalCluster, dask-jobqueue, Kubernetes, SSH: the work directory must
         then be on a file system all workers see). Default: a ``LocalCluster`` with one
@@ -232,8 +258,10 @@ class TiledAlphaSpectrum:
         lo, hi = bounds(self.source)
         self.bounds = (lo, hi)
         halo = halo_width(self.alpha_max, lo, hi)
+        if tiles is None and tile_points is None:
+            tile_points = tile_points_for_memory(self._run.memory_limit())
         self.grid = choose_grid(lo, hi, self.n_points, halo, tiles=tiles,
-                                tile_points=tile_points)
+                                tile_points=tile_points, n_workers=self._run._n_workers())
         total = self.n_points
 
         def report(done: int) -> None:
@@ -342,6 +370,9 @@ class _Simplices:
         return int(np.count_nonzero(self.state == state))
 
 
+_SIMPLEX_FILES = {"tet", "tet_state", "tri", "tri_state", "edge", "edge_state", "inp_state"}
+
+
 class TiledAlphaShape:
     """The shape at one alpha of a :class:`TiledAlphaSpectrum` (use :meth:`~TiledAlphaSpectrum.at`).
 
@@ -372,8 +403,19 @@ class TiledAlphaShape:
         return sp._run.map("shape", worker.shape_tile, self._tiles, str(sp.workdir),
                            self.alpha, self._tag)
 
+    @cached_property
+    def _simplex_tables(self) -> bool:
+        """The owned simplex lists, written by the workers on first use."""
+        sp = self.spectrum
+        self._summaries  # noqa: B018 - computes the tiles first
+        sp._run.map("simplices", worker.simplices_tile, self._tiles, str(sp.workdir),
+                    self.alpha, self._tag)
+        return True
+
     def _gather(self, *names: str) -> list[NDArray]:
         self._summaries  # noqa: B018 - computes the tiles first
+        if set(names) & _SIMPLEX_FILES:
+            self._simplex_tables  # noqa: B018
         parts: list[list[NDArray]] = [[] for _ in names]
         for k in self._tiles:
             for i, n in enumerate(names):
