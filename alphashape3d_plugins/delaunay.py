@@ -12,7 +12,6 @@ How degenerate input is triangulated (the tie-break) is written down once, in
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from typing import Any
 
@@ -101,20 +100,13 @@ def cell_neighbors(tets: NDArray[np.int64]) -> NDArray[np.int64]:
     return out.reshape(n_tet, 4)
 
 
-_UNSET: Any = object()
-_graph_kernel: Any = _UNSET
-
-
 def _kernel_graph() -> Any:
-    """The compiled kernel if it has ``label_components`` (else None), loaded once on use."""
-    global _graph_kernel
-    if _graph_kernel is _UNSET:
-        try:
-            mod: Any = importlib.import_module("alphashape3d_plugins._kernel")
-        except ImportError:
-            mod = None
-        _graph_kernel = mod if hasattr(mod, "label_components") else None
-    return _graph_kernel
+    """The compiled kernel if it has ``label_components`` (an older build may not), else
+    None."""
+    from .backends.cgal import load_kernel  # on use: backends imports this module
+
+    mod = load_kernel()
+    return mod if hasattr(mod, "label_components") else None
 
 
 def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer], *,

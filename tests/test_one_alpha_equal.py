@@ -112,7 +112,7 @@ def test_measures_equal_old(kind: str, backend: str) -> None:
 def test_fallback_without_kernel_equal(monkeypatch: pytest.MonkeyPatch) -> None:
     """Without the compiled union-find (scipy.sparse and pointer doubling): the same meshes."""
     new, old, alphas = _pair("blobs", "scipy")
-    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
     for alpha in alphas:
         a = new.at(alpha).mesh()
         b = old_boundary.boundary_mesh(old.at(alpha))
@@ -134,7 +134,7 @@ def test_label_components_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch, dtype
     b = rng.integers(0, n, 4000).astype(dtype)
     got = delaunay.label_components(n, a, b, roots=True)
     kernel = delaunay._kernel_graph()
-    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
     want = delaunay.label_components(n, a, b, roots=True)
     assert got[0] == want[0]
     np.testing.assert_array_equal(got[1], want[1])
@@ -160,7 +160,7 @@ def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
     w = rng.integers(0, 50, len(a)).astype(float)  # many ties, zeros
     w[::37] = np.inf
     got = measures._spanning_forest(n, a, b, w, descending=descending)
-    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
     want = measures._spanning_forest(n, a, b, w, descending=descending)
     np.testing.assert_array_equal(got[0], want[0])
     for cut in np.unique(w):
@@ -181,7 +181,7 @@ def test_edge_order_is_stable_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
     key = np.minimum(src, dst) * 60 + np.maximum(src, dst)
     np.testing.assert_array_equal(delaunay.edge_order(src, dst, 60),
                                   np.argsort(key, kind="stable"))
-    monkeypatch.setattr(delaunay, "_graph_kernel", None)
+    monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
     np.testing.assert_array_equal(delaunay.edge_order(src, dst, 60),
                                   np.argsort(key, kind="stable"))
 

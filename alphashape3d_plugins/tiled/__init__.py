@@ -35,13 +35,11 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from .. import backends
 from .._validate import as_queries, check_alpha
 from ..boundary import cell_boundary
-from ..delaunay import cell_neighbors
+from ..delaunay import cell_neighbors, label_components
 from ..manifold import split_nonmanifold
 from ..mesh import TriangleMesh
 from ..tables import INTERIOR, REGULAR
@@ -461,9 +459,7 @@ class TiledAlphaShape:
         b = np.concatenate([r, *rr])
         nodes, inv = np.unique(np.r_[a, b], return_inverse=True)
         ia, ib = inv[:len(a)], inv[len(a):]
-        g = coo_matrix((np.ones(len(ia), dtype=np.int8), (ia, ib)),
-                       shape=(len(nodes), len(nodes)))
-        n_cc, cc = connected_components(g, directed=False)
+        n_cc, cc, _ = label_components(len(nodes), ia, ib)
         canon = np.full(n_cc, np.iinfo(np.int64).max, dtype=np.int64)
         np.minimum.at(canon, cc, nodes)
         roots_in_graph = np.unique(b)

@@ -27,11 +27,9 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from ..backends.cgal import load_kernel
-from ..delaunay import cell_neighbors
+from ..delaunay import cell_neighbors, label_components
 from ..orient import faces_into
 from ..tables import (
     EXTERIOR,
@@ -312,8 +310,7 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     # local components over every kept edge of the complex (each has a core vertex, so its
     # state is the whole cloud's); roots are core vertices
     cx = ev[estate != EXTERIOR]
-    g = coo_matrix((np.ones(len(cx), dtype=np.int8), (cx[:, 0], cx[:, 1])), shape=(m, m))
-    _, lab = connected_components(g, directed=False)
+    _, lab, _ = label_components(m, cx[:, 0], cx[:, 1])
     deg = np.bincount(cx.ravel(), minlength=m)
     # root of each label: its smallest core vertex
     big = np.iinfo(np.int64).max
