@@ -20,6 +20,7 @@ from alphashape3d_plugins import AlphaSpectrum, kernel_available  # noqa: E402
 if not kernel_available():  # pragma: no cover
     pytest.skip("the tiled spectrum needs the compiled kernel", allow_module_level=True)
 
+from alphashape3d_plugins import tiled  # noqa: E402
 from alphashape3d_plugins.tiled import TiledAlphaSpectrum, TileError, worker  # noqa: E402
 
 hypothesis = pytest.importorskip("hypothesis")
@@ -327,7 +328,10 @@ def _read_ply(path):
     return vert, faces["v"].astype(np.int64)
 
 
-def test_write_ply_streamed(client, tmp_path):
+@pytest.mark.parametrize("range_points", [None, 37, 1000])
+def test_write_ply_streamed(client, tmp_path, monkeypatch, range_points):
+    if range_points is not None:  # several ranges of ids in the vertex pass, some empty
+        monkeypatch.setattr(tiled, "PLY_RANGE_POINTS", range_points)
     pts = clustered_cloud(5)
     with TiledAlphaSpectrum(pts, 0.15, tiles=(2, 2, 2), client=client) as ts:
         s = ts.at(0.12)

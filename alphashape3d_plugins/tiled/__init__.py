@@ -60,6 +60,10 @@ log = logging.getLogger(__name__)
 #: Most tasks per stage; beyond, tiles are batched several to a task.
 MAX_TASKS = 10_000
 
+#: Input rows per range of global ids in ``write_ply``'s vertex pass (a range task holds
+#: the used vertices of its rows, 32 bytes each, from every tile that has them).
+PLY_RANGE_POINTS = 4_000_000
+
 #: Halo points per core point above which the tiling is pointless: AlphaSpectrum is better.
 HALO_WARN = 3.0
 
@@ -608,30 +612,51 @@ class TiledAlphaShape:
 
     def write_ply(self, path: str | os.PathLike[str]) -> Path:
         """Write the boundary (regular faces, outward, ``manifold=False``) as binary PLY,
-        faces streamed tile by tile: the client holds the vertex list (32 bytes per mesh
-        vertex), never all faces. Vertices: ``double x, y, z`` and ``int input_index``
-        (row in the input cloud); faces: ``list uchar int vertex_indices``."""
+        streamed: the workers sort the mesh vertices by global id in ranges of ids and write
+        the vertex rows and the faces tile by tile; the client holds one count per range and
+        per tile, never a vertex or face list. Vertices (in input order): ``double x, y, z``
+        and ``int64 input_index`` (row in the input cloud); faces: ``list uchar int
+        vertex_indices``."""
         sp = self.spectrum
-        vids = self._gather("mesh_ids")[0]
-        index = np.unique(vids)
-        del vids
+        self._summaries  # noqa: B018 - the tiles' shapes (faces, used vertices) first
         tmp = sp.workdir / f"ply-{self._tag}"
         tmp.mkdir(exist_ok=True)
-        np.save(tmp / "index.npy", index)
-        per = {k: (str(tmp / "index.npy"), str(tmp / f"{k:06d}.bin")) for k in self._tiles}
-        counts = sp._run.map("ply", worker.ply_tile, self._tiles, str(sp.workdir), self._tag,
-                             per_tile=per)
-        n_faces = sum(counts.values())
-        if len(index) >= 2**31:
+        n_points = int(sp.n_points)
+        n_ranges = max(1, -(-n_points // PLY_RANGE_POINTS))
+        # 1. each tile: its used vertices, sorted by id, and where each id range starts
+        per = {k: (n_ranges, n_points, str(tmp / f"v{k:06d}.npy")) for k in self._tiles}
+        starts = sp._run.map("ply vertices", worker.ply_vertices_tile, self._tiles,
+                             str(sp.workdir), self._tag, per_tile=per)
+        files = tmp / "tiles.txt"
+        files.write_text("".join(f"{per[k][2]}\n" for k in self._tiles))
+        np.save(tmp / "starts.npy", np.array([starts[k] for k in self._tiles],
+                                             dtype=np.int64).reshape(-1, n_ranges + 1))
+        # 2. each id range: merged across tiles (the vertex rows, in id order)
+        ranges = list(range(n_ranges))
+        per_r = {r: (str(tmp / f"r{r:06d}.bin"), str(tmp / f"r{r:06d}.npy")) for r in ranges}
+        counts_r = sp._run.map("ply ranges", worker.ply_vertices_range, ranges,
+                               str(sp.workdir), self._tag, str(files),
+                               str(tmp / "starts.npy"), per_tile=per_r)
+        n_vertices = sum(counts_r.values())
+        if n_vertices >= 2**31:
             raise ValueError("the mesh has more than 2^31 vertices: PLY int indices overflow")
-        coords = self._mesh_points(index)
-        vert = np.zeros(len(index), dtype=[("x", "<f8"), ("y", "<f8"), ("z", "<f8"),
-                                           ("input_index", "<i8")])
-        vert["x"], vert["y"], vert["z"] = coords.T
-        vert["input_index"] = index
-        del coords
+        # the sorted vertex ids (the ranges' ids one after the other), for the faces'
+        # numbering: streamed into one .npy
+        with open(tmp / "index.npy", "wb") as fh:
+            np.lib.format.write_array_header_1_0(
+                fh, {"descr": "<i8", "fortran_order": False, "shape": (n_vertices,)})
+            for r in ranges:
+                with open(per_r[r][1], "rb") as src:
+                    np.lib.format.read_magic(src)
+                    np.lib.format.read_array_header_1_0(src)
+                    shutil.copyfileobj(src, fh, 1 << 22)
+        # 3. each tile: its faces against that numbering
+        per_f = {k: (str(tmp / "index.npy"), str(tmp / f"{k:06d}.bin")) for k in self._tiles}
+        counts = sp._run.map("ply", worker.ply_tile, self._tiles, str(sp.workdir), self._tag,
+                             per_tile=per_f)
+        n_faces = sum(counts.values())
         header = ("ply\nformat binary_little_endian 1.0\ncomment alphashape3d-plugins tiled, "
-                  f"alpha {self.alpha!r}\nelement vertex {len(index)}\nproperty double x\n"
+                  f"alpha {self.alpha!r}\nelement vertex {n_vertices}\nproperty double x\n"
                   "property double y\nproperty double z\nproperty int64 input_index\n"
                   f"element face {n_faces}\nproperty list uchar int vertex_indices\n"
                   "end_header\n")
@@ -639,10 +664,8 @@ class TiledAlphaShape:
         part = path.with_name(path.name + ".part")
         with open(part, "wb") as fh:
             fh.write(header.encode("ascii"))
-            vert.tofile(fh)
-            del vert
-            for k in self._tiles:
-                with open(per[k][1], "rb") as src:
+            for src_path in [per_r[r][0] for r in ranges] + [per_f[k][1] for k in self._tiles]:
+                with open(src_path, "rb") as src:
                     shutil.copyfileobj(src, fh, 1 << 22)
             fh.flush()
             os.fsync(fh.fileno())

@@ -456,6 +456,43 @@ def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float6
     return res
 
 
+#: One PLY vertex record of the tiled writer: coordinates and the row in the input cloud.
+PLY_VERTEX = np.dtype([("x", "<f8"), ("y", "<f8"), ("z", "<f8"), ("input_index", "<i8")])
+
+
+def ply_vertices_tile(workdir: str, k: int, tag: str, n_ranges: int, n_points: int,
+                      out_path: str) -> list[int]:
+    """The mesh vertices tile ``k``'s faces use, once each and sorted by global id, as PLY
+    vertex records in ``out_path`` (.npy); returns where each of ``n_ranges`` equal ranges
+    of global ids starts in them (``n_ranges + 1`` rows)."""
+    ids, pts = _load(shape_dir(workdir, tag, k), "mesh_ids", "mesh_pts")
+    uid, first = np.unique(ids, return_index=True)
+    rec = np.empty(len(uid), dtype=PLY_VERTEX)
+    rec["x"], rec["y"], rec["z"] = pts[first].T
+    rec["input_index"] = uid
+    np.save(out_path, rec)
+    edges = np.arange(n_ranges + 1, dtype=np.int64) * n_points // n_ranges
+    return [int(i) for i in np.searchsorted(uid, edges)]
+
+
+def ply_vertices_range(workdir: str, r: int, tag: str, files: str, starts: str,
+                       out_records: str, out_ids: str) -> int:
+    """Range ``r`` of global ids: the vertex records of every tile (paths in ``files``, one
+    per line; range starts in ``starts``, shape (tiles, ranges + 1)) merged, once each, in
+    id order, written raw to ``out_records`` (the PLY rows) and their ids to ``out_ids``;
+    returns their count."""
+    table = np.load(starts, mmap_mode="r")
+    parts = [np.load(f, mmap_mode="r")[int(table[i, r]):int(table[i, r + 1])]
+             for i, f in enumerate(Path(files).read_text().split("\n")) if f]
+    rec = np.concatenate(parts) if parts else np.empty(0, dtype=PLY_VERTEX)
+    _, first = np.unique(rec["input_index"], return_index=True)
+    rec = rec[first]
+    rec.tofile(out_records)
+    with open(out_ids, "wb") as fh:  # format 1.0: write_ply copies the data after its header
+        np.lib.format.write_array(fh, np.ascontiguousarray(rec["input_index"]), version=(1, 0))
+    return int(len(rec))
+
+
 def ply_tile(workdir: str, k: int, tag: str, index_ids: str, out_path: str) -> int:
     """Faces of tile ``k`` as PLY rows (uchar 3, int a, b, c) against the vertex numbering in
     ``index_ids`` (sorted global ids of the mesh vertices); returns the face count."""
