@@ -238,6 +238,49 @@ def test_memmap_and_dask_array(client, tmp_path):
             np.testing.assert_array_equal(s.components, mono.components)
 
 
+@pytest.mark.parametrize("kind", ["npy", "las"])
+def test_partition_by_the_workers_in_many_pieces(client, tmp_path, monkeypatch, kind):
+    """A source the workers read by path (.npy, LAS/LAZ files) is binned a piece per task;
+    with many small pieces (some within one file, across two files) the tiles hold the same
+    points in the same order as the client's streamed pass: the same shape."""
+    import importlib
+
+    # the module (``tiled.partition`` is also the name of its function, re-exported)
+    part = importlib.import_module("alphashape3d_plugins.tiled.partition")
+
+    pts = clustered_cloud(11)
+    if kind == "npy":
+        path = tmp_path / "pts.npy"
+        np.save(path, pts)
+        source: object = str(path)
+        decoded = pts
+    else:
+        laspy = pytest.importorskip("laspy")
+        files = []
+        for i, chunk in enumerate(np.array_split(pts, 2)):
+            header = laspy.LasHeader(point_format=3, version="1.2")
+            header.scales = np.array([1e-4, 1e-4, 1e-4])
+            header.offsets = np.array([0.0, 0.0, 0.0])
+            las = laspy.LasData(header)
+            las.x, las.y, las.z = chunk[:, 0], chunk[:, 1], chunk[:, 2]
+            files.append(tmp_path / f"p{i}.laz")
+            las.write(files[-1])
+        source = files
+        decoded = np.concatenate([np.stack([np.asarray(f.x), np.asarray(f.y),
+                                            np.asarray(f.z)], 1)
+                                  for f in (laspy.read(p) for p in files)])
+    monkeypatch.setattr(part, "CHUNK", 97)  # pieces of 97 rows (the last of a file shorter)
+    pieces = part.open_source(source).pieces()
+    assert pieces is not None and len(pieces) > 10
+    mono = AlphaSpectrum(decoded, backend="cgal")
+    with TiledAlphaSpectrum(source, 0.12, tiles=(2, 2, 2), client=client) as ts:
+        assert ts.n_points == len(decoded)
+        np.testing.assert_array_equal(ts.bounds[0], decoded.min(axis=0))
+        np.testing.assert_array_equal(ts.bounds[1], decoded.max(axis=0))
+        for alpha in (0.06, 0.12):
+            assert_same(ts.at(alpha), mono.at(alpha), decoded, np.random.default_rng(2))
+
+
 def test_empty_tile_and_tile_of_few_points(client):
     """A dense blob in one corner, three points alone in another tile (with a singular edge
     and an isolated point), tiles in between empty."""
@@ -305,7 +348,7 @@ def _corrupt_build(ts, pts, client, workdir):
     grid = choose_grid(lo, hi, len(pts), halo_width(0.05, lo, hi), tiles=(2, 2, 1),
                        tile_points=None)
     partition(src, grid, workdir)
-    xyz = workdir / "part" / "000003.xyz"
+    xyz = workdir / "part" / "000003" / "000000.xyz"
     with open(xyz, "ab") as fh:
         fh.write(b"\x00" * 8)  # no longer a whole number of points
     _Run(client, None).map("build", worker.build_tile, list(range(4)), str(workdir),

@@ -50,6 +50,8 @@ from .partition import (
     halo_width,
     open_source,
     partition,
+    partition_piece,
+    piece_bounds,
     tile_points_for_memory,
 )
 
@@ -257,7 +259,18 @@ class TiledAlphaSpectrum:
         return distributed.Client(self._cluster)
 
     def _build(self, tiles: tuple[int, int, int] | None, tile_points: int | None) -> None:
-        lo, hi = bounds(self.source)
+        # A source the workers can read by path (a .npy file, LAS/LAZ files) is read by
+        # them, a piece each, for the bounds and for the binning; one in the client's memory
+        # is streamed by the client.
+        pieces = self.source.pieces()
+        if pieces is None:
+            lo, hi = bounds(self.source)
+        else:
+            got = self._run.map("bounds", piece_bounds,
+                                list(range(len(pieces))), per_tile={
+                                    i: (p,) for i, p in enumerate(pieces)})
+            lo = np.min([got[i][0] for i in got], axis=0) if got else np.full(3, np.inf)
+            hi = np.max([got[i][1] for i in got], axis=0) if got else np.full(3, -np.inf)
         self.bounds = (lo, hi)
         halo = halo_width(self.alpha_max, lo, hi)
         if tiles is None and tile_points is None:
@@ -270,7 +283,18 @@ class TiledAlphaSpectrum:
             if self.progress is not None:
                 self.progress("partition", done, total)
 
-        self.tile_points = partition(self.source, self.grid, self.workdir, report)
+        if pieces is None:
+            self.tile_points = partition(self.source, self.grid, self.workdir, report)
+        else:
+            (self.workdir / "part").mkdir(parents=True, exist_ok=True)
+            got = self._run.map("partition", partition_piece,
+                                list(range(len(pieces))), self.grid.to_dict(),
+                                str(self.workdir), per_tile={
+                                    i: (p,) for i, p in enumerate(pieces)})
+            self.tile_points = np.zeros(self.grid.n_tiles, dtype=np.int64)
+            for per in got.values():
+                for tile, c in per.items():
+                    self.tile_points[tile] += c
         self.halo_overhead = float(self.tile_points.sum() / max(self.n_points, 1) - 1.0)
         edges = [float(p[1] - p[0]) for p in self.grid.planes if len(p) > 1 and p[1] > p[0]]
         if self.grid.n_tiles > 1 and self.halo_overhead > HALO_WARN:

@@ -5,6 +5,11 @@ within ``halo`` (>= 2 * alpha_max, plus a rounding margin) of that box, in every
 halo contains the Euclidean one). Points are read in chunks of ``chunk`` rows, in input order,
 so each tile's file lists its points by increasing global index: tiles triangulate the user's
 own float64 coordinates, in the same relative order everywhere.
+
+A source the workers can read by path (a ``.npy`` file, LAS/LAZ files) is cut into
+:class:`Piece` s of ``CHUNK`` rows, and each piece is binned by a worker into part files of its
+own (:func:`partition_piece`); a tile reads its parts in piece order (:func:`tile_parts`), so
+its file is the same as from the client's stream (:func:`partition`).
 """
 
 from __future__ import annotations
@@ -19,8 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["TileGrid", "Source", "open_source", "choose_grid", "partition",
-           "tile_points_for_memory"]
+__all__ = ["TileGrid", "Source", "Piece", "open_source", "choose_grid", "partition",
+           "partition_piece", "piece_bounds", "tile_parts", "tile_points_for_memory"]
 
 log = logging.getLogger(__name__)
 
@@ -101,8 +106,29 @@ class Source:
     (laspy's chunked reader) or a dask array. ``chunks()`` yields float64 (k, 3) blocks in
     input order; ``n`` is the number of points."""
 
-    def __init__(self, kind: str, obj: Any, n: int, description: str) -> None:
+    def __init__(self, kind: str, obj: Any, n: int, description: str,
+                 path: Path | None = None, counts: list[int] | None = None) -> None:
         self.kind, self.obj, self.n, self.description = kind, obj, n, description
+        self.path = path  # a memory-mapped .npy: its file (the workers open it themselves)
+        self.counts = counts  # LAS/LAZ: points per file
+
+    def pieces(self, size: int | None = None) -> list[Piece] | None:
+        """The source cut into ranges of rows that a worker can read by itself (a .npy file
+        or LAS/LAZ files, by path), in input order; None for an array or a dask array in the
+        client's memory (the client streams those). ``size``: rows per piece (default
+        :data:`CHUNK`)."""
+        size = size or CHUNK
+        if self.kind == "array" and self.path is not None:
+            return [Piece("npy", str(self.path), s, min(s + size, self.n), s)
+                    for s in range(0, self.n, size)]
+        if self.kind == "las" and self.counts is not None:
+            out, first = [], 0
+            for path, count in zip(self.obj, self.counts, strict=True):
+                out += [Piece("las", str(path), s, min(s + size, count), first + s)
+                        for s in range(0, count, size)]
+                first += count
+            return out
+        return None
 
     def chunks(self, size: int = CHUNK) -> Iterator[NDArray[np.float64]]:
         if self.kind == "array":
@@ -120,6 +146,39 @@ class Source:
                     for pts in reader.chunk_iterator(size):
                         yield _as_block(np.stack([np.asarray(pts.x), np.asarray(pts.y),
                                                   np.asarray(pts.z)], axis=1))
+
+
+@dataclass(frozen=True)
+class Piece:
+    """Rows ``[start, stop)`` of one file (``kind`` "npy" or "las"); ``first``: the global
+    index of row ``start``."""
+    kind: str
+    path: str
+    start: int
+    stop: int
+    first: int
+
+
+def read_piece(piece: Piece) -> NDArray[np.float64]:
+    """The points of a piece, float64 (k, 3), checked as every chunk is."""
+    if piece.kind == "npy":
+        return _as_block(np.load(piece.path, mmap_mode="r")[piece.start:piece.stop])
+    import laspy
+
+    with laspy.open(piece.path) as reader:
+        reader.seek(piece.start)
+        pts = reader.read_points(piece.stop - piece.start)
+    return _as_block(np.stack([np.asarray(pts.x), np.asarray(pts.y), np.asarray(pts.z)],
+                              axis=1))
+
+
+def piece_bounds(number: int, piece: Piece) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(min, max) per axis of the points of piece ``number`` (a worker's share of
+    :func:`bounds`)."""
+    block = read_piece(piece)
+    if not len(block):
+        return np.full(3, np.inf), np.full(3, -np.inf)
+    return block.min(axis=0), block.max(axis=0)
 
 
 def _as_block(block: Any) -> NDArray[np.float64]:
@@ -144,18 +203,21 @@ def open_source(source: Any) -> Source:
                 raise ValueError(f"source: no such file {str(p)!r}")
         if len(paths) == 1 and paths[0].suffix.lower() == ".npy":
             arr = np.load(paths[0], mmap_mode="r")
-            return _array_source(arr, f"memory-mapped {paths[0].name}")
+            src = _array_source(arr, f"memory-mapped {paths[0].name}")
+            src.path = paths[0].resolve()
+            return src
         bad = [str(p) for p in paths if p.suffix.lower() not in LAS_SUFFIXES]
         if bad:
             raise ValueError(f"source files must be one .npy or LAS/LAZ files (.las, .laz), "
                              f"got {bad[:3]}")
         import laspy
 
-        n = 0
+        counts = []
         for p in paths:
             with laspy.open(p) as reader:
-                n += int(reader.header.point_count)
-        return Source("las", paths, n, f"{len(paths)} LAS/LAZ file(s)")
+                counts.append(int(reader.header.point_count))
+        return Source("las", [p.resolve() for p in paths], sum(counts),
+                      f"{len(paths)} LAS/LAZ file(s)", counts=counts)
     if type(source).__module__.split(".")[0] == "dask":
         if source.ndim != 2 or source.shape[1] != 3:
             raise ValueError(f"points must have shape (n, 3), got {source.shape}")
@@ -274,50 +336,82 @@ def bounds(src: Source) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return lo, hi
 
 
-def part_paths(workdir: Path, k: int) -> tuple[Path, Path]:
-    base = workdir / "part"
-    return base / f"{k:06d}.xyz", base / f"{k:06d}.ids"
+def part_paths(workdir: Path, k: int, piece: int = 0) -> tuple[Path, Path]:
+    """The raw files (coordinates, global ids) of tile ``k`` written from piece ``piece`` of
+    the source (the client's streamed pass writes piece 0 only)."""
+    base = workdir / "part" / f"{k:06d}"
+    return base / f"{piece:06d}.xyz", base / f"{piece:06d}.ids"
+
+
+def tile_parts(workdir: Path, k: int) -> list[tuple[Path, Path]]:
+    """Every piece's raw files of tile ``k``, in input order (pieces are numbered in it)."""
+    base = workdir / "part" / f"{k:06d}"
+    if not base.is_dir():
+        return []
+    return [(x, x.with_suffix(".ids")) for x in sorted(base.glob("*.xyz"))]
+
+
+def bin_block(block: NDArray[np.float64], first: int, grid: TileGrid, workdir: Path,
+              piece: int) -> dict[int, int]:
+    """Append the points of one block (global indices ``first``, ``first + 1``, ...) to the
+    raw files of each tile whose halo box holds them; returns points per tile touched."""
+    m = len(block)
+    ranges = [grid.halo_range(block[:, a], a) for a in range(3)]
+    spans = [int((hi - lo).max()) + 1 if m else 0 for lo, hi in ranges]
+    tids, rows = [], []
+    idx = np.arange(m, dtype=np.int64)
+    for dx in range(spans[0]):
+        for dy in range(spans[1]):
+            for dz in range(spans[2]):
+                i = ranges[0][0] + dx
+                j = ranges[1][0] + dy
+                k = ranges[2][0] + dz
+                ok = (i <= ranges[0][1]) & (j <= ranges[1][1]) & (k <= ranges[2][1])
+                tids.append(grid.tile_id(np.stack([i[ok], j[ok], k[ok]], axis=-1)))
+                rows.append(idx[ok])
+    out: dict[int, int] = {}
+    if not tids:
+        return out
+    tid = np.concatenate(tids)
+    row = np.concatenate(rows)
+    order = np.lexsort((row, tid))  # by tile, then input order
+    tid, row = tid[order], row[order]
+    if not len(tid):
+        return out
+    cuts = np.flatnonzero(np.r_[True, tid[1:] != tid[:-1]])
+    ends = np.r_[cuts[1:], len(tid)]
+    for s, e in zip(cuts, ends, strict=True):
+        tile = int(tid[s])
+        r = row[s:e]
+        xyz, ids = part_paths(workdir, tile, piece)
+        xyz.parent.mkdir(parents=True, exist_ok=True)
+        with open(xyz, "ab") as fh:
+            fh.write(block[r].tobytes())
+        with open(ids, "ab") as fh:
+            fh.write((r + first).astype("<i8").tobytes())
+        out[tile] = out.get(tile, 0) + int(e - s)
+    return out
+
+
+def partition_piece(grid: dict[str, Any], number: int, workdir: str, piece: Piece
+                    ) -> dict[int, int]:
+    """A worker's share of the partition pass: piece ``number`` of the source binned into
+    the tiles' raw files of that piece; returns points per tile touched."""
+    return bin_block(read_piece(piece), piece.first, TileGrid.from_dict(grid), Path(workdir),
+                     number)
 
 
 def partition(src: Source, grid: TileGrid, workdir: Path,
               progress: Any = None) -> NDArray[np.int64]:
-    """Append every point to the raw files of each tile whose halo box holds it; returns the
-    number of points (halo included) per tile."""
+    """Append every point to the raw files of each tile whose halo box holds it, streamed
+    on the client (piece 0); returns the number of points (halo included) per tile."""
     (workdir / "part").mkdir(parents=True, exist_ok=True)
     counts = np.zeros(grid.n_tiles, dtype=np.int64)
     start = 0
     for block in src.chunks():
-        m = len(block)
-        ranges = [grid.halo_range(block[:, a], a) for a in range(3)]
-        spans = [int((hi - lo).max()) + 1 if m else 0 for lo, hi in ranges]
-        tids, rows = [], []
-        idx = np.arange(m, dtype=np.int64)
-        for dx in range(spans[0]):
-            for dy in range(spans[1]):
-                for dz in range(spans[2]):
-                    i = ranges[0][0] + dx
-                    j = ranges[1][0] + dy
-                    k = ranges[2][0] + dz
-                    ok = (i <= ranges[0][1]) & (j <= ranges[1][1]) & (k <= ranges[2][1])
-                    tids.append(grid.tile_id(np.stack([i[ok], j[ok], k[ok]], axis=-1)))
-                    rows.append(idx[ok])
-        if tids:
-            tid = np.concatenate(tids)
-            row = np.concatenate(rows)
-            order = np.lexsort((row, tid))  # by tile, then input order
-            tid, row = tid[order], row[order]
-            cuts = np.flatnonzero(np.r_[True, tid[1:] != tid[:-1]])
-            ends = np.r_[cuts[1:], len(tid)]
-            for s, e in zip(cuts, ends, strict=True):
-                tile = int(tid[s])
-                r = row[s:e]
-                xyz, ids = part_paths(workdir, tile)
-                with open(xyz, "ab") as fh:
-                    fh.write(block[r].tobytes())
-                with open(ids, "ab") as fh:
-                    fh.write((r + start).astype("<i8").tobytes())
-                counts[tile] += e - s
-        start += m
+        for tile, c in bin_block(block, start, grid, workdir, 0).items():
+            counts[tile] += c
+        start += len(block)
         if progress is not None:
             progress(start)
     return counts

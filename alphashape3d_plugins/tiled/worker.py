@@ -39,7 +39,7 @@ from ..tables import (
     classify_tetrahedra,
     classify_vertices,
 )
-from .partition import TileGrid, part_paths
+from .partition import TileGrid, tile_parts
 
 __all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
            "ply_tile"]
@@ -162,10 +162,10 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     g = TileGrid.from_dict(grid)
     d = tile_dir(work, k)
     d.mkdir(parents=True, exist_ok=True)
-    xyz, idf = part_paths(work, k)
-    if xyz.exists():
-        pts = np.fromfile(xyz, dtype="<f8").reshape(-1, 3)
-        ids = np.fromfile(idf, dtype="<i8")
+    parts = tile_parts(work, k)  # in input order: piece by piece, rows in order in each
+    if parts:
+        pts = np.concatenate([np.fromfile(x, dtype="<f8").reshape(-1, 3) for x, _ in parts])
+        ids = np.concatenate([np.fromfile(i, dtype="<i8") for _, i in parts])
     else:
         pts, ids = np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
     clock("read")
