@@ -203,21 +203,24 @@ def test_intervals_bitwise(client):
 
 
 # ---------------------------------------------------------------------------------- sources
-def test_las_and_laz(client, tmp_path):
-    laspy = pytest.importorskip("laspy")
-    pts = clustered_cloud(4)
-    paths = []
-    for i, part in enumerate(np.array_split(pts, 2)):
+def _write_las(laspy, pts, paths):
+    """``pts`` split over LAS/LAZ ``paths`` (0.1 mm scale); returns the points as decoded."""
+    for part, path in zip(np.array_split(pts, len(paths)), paths, strict=True):
         header = laspy.LasHeader(point_format=3, version="1.2")
         header.scales = np.array([1e-4, 1e-4, 1e-4])
         header.offsets = np.array([0.0, 0.0, 0.0])
         las = laspy.LasData(header)
         las.x, las.y, las.z = part[:, 0], part[:, 1], part[:, 2]
-        path = tmp_path / f"part{i}.{'laz' if i else 'las'}"
         las.write(path)
-        paths.append(path)
-    decoded = np.concatenate([np.stack([np.asarray(f.x), np.asarray(f.y), np.asarray(f.z)], 1)
-                              for f in (laspy.read(p) for p in paths)])
+    return np.concatenate([np.stack([np.asarray(f.x), np.asarray(f.y), np.asarray(f.z)], 1)
+                           for f in (laspy.read(p) for p in paths)])
+
+
+def test_las_and_laz(client, tmp_path):
+    laspy = pytest.importorskip("laspy")
+    pts = clustered_cloud(4)
+    paths = [tmp_path / "part0.las", tmp_path / "part1.laz"]
+    decoded = _write_las(laspy, pts, paths)
     spec = AlphaSpectrum(decoded, backend="cgal")
     with TiledAlphaSpectrum(paths, 0.15, tiles=(2, 2, 1), client=client) as ts:
         assert ts.n_points == len(decoded)
@@ -256,19 +259,8 @@ def test_partition_by_the_workers_in_many_pieces(client, tmp_path, monkeypatch, 
         decoded = pts
     else:
         laspy = pytest.importorskip("laspy")
-        files = []
-        for i, chunk in enumerate(np.array_split(pts, 2)):
-            header = laspy.LasHeader(point_format=3, version="1.2")
-            header.scales = np.array([1e-4, 1e-4, 1e-4])
-            header.offsets = np.array([0.0, 0.0, 0.0])
-            las = laspy.LasData(header)
-            las.x, las.y, las.z = chunk[:, 0], chunk[:, 1], chunk[:, 2]
-            files.append(tmp_path / f"p{i}.laz")
-            las.write(files[-1])
-        source = files
-        decoded = np.concatenate([np.stack([np.asarray(f.x), np.asarray(f.y),
-                                            np.asarray(f.z)], 1)
-                                  for f in (laspy.read(p) for p in files)])
+        source = [tmp_path / "p0.laz", tmp_path / "p1.laz"]
+        decoded = _write_las(laspy, pts, source)
     monkeypatch.setattr(part, "CHUNK", 97)  # pieces of 97 rows (the last of a file shorter)
     pieces = part.open_source(source).pieces()
     assert pieces is not None and len(pieces) > 10

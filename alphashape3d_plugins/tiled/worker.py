@@ -154,6 +154,25 @@ def _unique_points(pts: NDArray[np.float64], ids: NDArray[np.int64]
     return first[perm], local_of
 
 
+def _kept(t: dict[str, NDArray], kind: str, amax: float, core_pad: NDArray[np.bool_]
+          ) -> tuple[NDArray, ...]:
+    """The ``kind`` ("triangle" or "edge") rows of the kernel's tables that a tile keeps:
+    entry value <= alpha_max (the others are EXTERIOR at every allowed alpha; a simplex with
+    a sentinel vertex has an entry value far above it) and a core vertex. Returns (rows,
+    vertices, attached, rho, mu, Mu), Mu set to inf on the hull and above alpha_max; the
+    kernel's arrays are popped from ``t`` (freed as used)."""
+    v = t.pop(f"{kind}_vertices")
+    att = t.pop(f"{kind}_attached")
+    rho, mu = t.pop(f"{kind}_rho"), t.pop(f"{kind}_mu")
+    keep = np.flatnonzero(np.where(att, mu, rho) <= amax)
+    v = v[keep]
+    sel = core_pad[v].any(axis=1)
+    keep, v = keep[sel], v[sel]
+    big = t.pop(f"{kind}_Mu")[keep]
+    big[t.pop(f"{kind}_on_hull")[keep] | (big > amax)] = _INF
+    return keep, v, att[keep], rho[keep], mu[keep], big
+
+
 def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> dict[str, Any]:
     """Triangulate tile ``k`` and store what it owns (see the module docstring)."""
     work = Path(workdir)
@@ -199,39 +218,20 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
 
     # triangles with a core vertex and entry value <= alpha_max (the others are EXTERIOR at
     # every allowed alpha); with the first cell and its opposite vertex, for orientation
-    fv = t.pop("triangle_vertices")
-    fatt = t.pop("triangle_attached")
-    frho, fmu = t.pop("triangle_rho"), t.pop("triangle_mu")
-    # (a simplex with a sentinel vertex has an entry value far above alpha_max)
-    fkeep = np.flatnonzero(np.where(fatt, fmu, frho) <= amax)
-    fv = fv[fkeep]
-    sel = core_pad[fv].any(axis=1)
-    fkeep, fv = fkeep[sel], fv[sel]
-    del sel
-    fMu = t.pop("triangle_Mu")[fkeep]
-    fMu[t.pop("triangle_on_hull")[fkeep] | (fMu > amax)] = _INF
+    fkeep, fv, fatt, frho, fmu, fMu = _kept(t, "triangle", amax, core_pad)
     ft0 = t.pop("triangle_tetra")[fkeep, 0]
     fo0 = t.pop("triangle_opposite")[fkeep, 0]
     n_tri_owned = int(np.count_nonzero(core_pad[fv[:, 0]]))
     _save(d, fv=fv.astype(small), ft0=ft0.astype(small), fo0=fo0.astype(small),
-          fatt=fatt[fkeep], frho=_cap(frho[fkeep], amax), fmu=_cap(fmu[fkeep], amax), fMu=fMu)
+          fatt=fatt, frho=_cap(frho, amax), fmu=_cap(fmu, amax), fMu=fMu)
     del fv, fatt, frho, fmu, fMu, ft0, fo0, fkeep
     clock("triangles")
 
-    ev = t.pop("edge_vertices")
-    eatt = t.pop("edge_attached")
-    erho, emu = t.pop("edge_rho"), t.pop("edge_mu")
-    ekeep = np.flatnonzero(np.where(eatt, emu, erho) <= amax)
-    ev = ev[ekeep]
-    sel = core_pad[ev].any(axis=1)
-    ekeep, ev = ekeep[sel], ev[sel]
-    del sel
-    eMu = t.pop("edge_Mu")[ekeep]
-    eMu[t.pop("edge_on_hull")[ekeep] | (eMu > amax)] = _INF
+    _, ev, eatt, erho, emu, eMu = _kept(t, "edge", amax, core_pad)
     n_edge_owned = int(np.count_nonzero(core_pad[ev[:, 0]]))
-    _save(d, ev=ev.astype(small), eatt=eatt[ekeep], erho=_cap(erho[ekeep], amax),
-          emu=_cap(emu[ekeep], amax), eMu=eMu)
-    del ev, eatt, erho, emu, eMu, ekeep
+    _save(d, ev=ev.astype(small), eatt=eatt, erho=_cap(erho, amax), emu=_cap(emu, amax),
+          eMu=eMu)
+    del ev, eatt, erho, emu, eMu
     clock("edges")
 
     # the core input points (duplicates included) and their unique row
