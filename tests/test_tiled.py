@@ -9,6 +9,7 @@ raw coordinates for the interval test.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -476,3 +477,32 @@ def test_default_grid_equals_monolithic(client):
         assert ts.n_tiles >= 2
         assert max(ts.tile_points) <= len(pts) // 3 * 1.5  # the uniform estimate, roughly
         assert_same(ts.at(0.08), spec.at(0.08), pts, np.random.default_rng(3))
+
+
+def test_cli_compute_tiled_end_to_end(tmp_path, capsys):
+    """``alphashape3d compute X.npy --tiled``: its own LocalCluster, several alphas, the
+    report and the streamed PLYs equal the monolithic shape; spacings are refused."""
+    import json
+
+    from alphashape3d_plugins import cli
+
+    pts = clustered_cloud(3)
+    path = tmp_path / "pts.npy"
+    np.save(path, pts)
+    code = cli.main(["compute", "-q", str(path), "-a", "0.08", "0.12", "--tiled",
+                     "--workers", "2", "-o", str(tmp_path / "s.ply"),
+                     "--report", str(tmp_path / "r.json")])
+    assert code == 0, capsys.readouterr().err
+    report = json.loads((tmp_path / "r.json").read_text())
+    mono = AlphaSpectrum(pts, backend="cgal")
+    assert [s["alpha"] for s in report["shapes"]] == [0.08, 0.12]
+    for summ in report["shapes"]:
+        shape = mono.at(summ["alpha"])
+        assert summ["volume"] == pytest.approx(shape.volume, rel=1e-12)
+        assert summ["n_components"] == shape.n_components
+        vert, faces = _read_ply(Path(summ["output"]))
+        m = shape.mesh(manifold=False)
+        np.testing.assert_array_equal(_face_set(vert["i"][faces]),
+                                      _face_set(m.vertex_ids[m.faces]))
+    code = cli.main(["compute", "-q", str(path), "-a", "3x", "--tiled", "--workers", "2"])
+    assert code == cli.EXIT_USAGE and "--tiled needs radii" in capsys.readouterr().err

@@ -49,10 +49,13 @@ def compute_tiled(args: Any, ui: Any) -> int:
                                          "(convert other formats first)")
     alphas = []
     for a in args.alpha:
-        if isinstance(a, str):
-            raise _fail("EXIT_USAGE", f"--tiled needs radii for --alpha, got {a!r} ('auto', "
+        # the parser's AlphaRequest (choose.parse_alpha), or a number or text given directly
+        kind = getattr(a, "kind", "absolute" if not isinstance(a, str) else "text")
+        if kind != "absolute":
+            text = getattr(a, "text", a)
+            raise _fail("EXIT_USAGE", f"--tiled needs radii for --alpha, got {text!r} ('auto', "
                                       "spacings and percentages need the whole spectrum)")
-        alphas.append(float(a))
+        alphas.append(float(getattr(a, "value", a)))
     out = Path(args.output) if getattr(args, "output", None) else None
     if out is not None and out.suffix.lower() != ".ply":
         raise _fail("EXIT_USAGE", f"-o {out}: --tiled writes PLY only (streamed)")
