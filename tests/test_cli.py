@@ -162,20 +162,30 @@ def test_compute_options(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
     assert out.count("alpha ") >= 3
 
 
-def test_compute_color_by_component(run: Run, tmp_path: Path, cloud: np.ndarray) -> None:
-    """issue 16: --color-by-component writes each vertex in its component's colour."""
+@pytest.mark.parametrize("ext", [".ply", ".obj", ".glb"])
+def test_compute_color_by_component(run: Run, tmp_path: Path, cloud: np.ndarray,
+                                    ext: str) -> None:
+    """issue 16: --color-by-component writes each vertex in its component's colour (PLY,
+    OBJ and GLB; GLB read back by trimesh)."""
     from alphashape3d_plugins.convert.neutral import component_colors
 
     f = _write_input(tmp_path, "c.npy", cloud)
-    code, _, err = run("compute", "-q", f, "-a", 0.6, "-o", tmp_path / "c.ply",
+    code, _, err = run("compute", "-q", f, "-a", 0.6, "-o", tmp_path / f"c{ext}",
                        "--color-by-component")
     assert code == 0, err
-    _, attrs = read_points(tmp_path / "c.ply")
+    if ext == ".glb":
+        trimesh = pytest.importorskip("trimesh")
+        scene = trimesh.load(tmp_path / "c.glb", process=False)
+        geom = next(iter(scene.geometry.values())) if hasattr(scene, "geometry") else scene
+        assert geom.visual.kind == "vertex"
+        colors = np.asarray(geom.visual.vertex_colors)[:, :3] / 255.0
+    else:
+        colors = read_points(tmp_path / f"c{ext}")[1]["colors"]
     shape = AlphaSpectrum(cloud).at(0.6)
     mesh = shape.mesh()
     expected = component_colors(shape.components[mesh.vertex_ids])
-    np.testing.assert_allclose(attrs["colors"], expected, atol=1 / 255)
-    assert len(np.unique(attrs["colors"], axis=0)) == min(shape.n_components, 10)
+    np.testing.assert_allclose(colors, expected, atol=1 / 255)
+    assert len(np.unique(colors, axis=0)) == min(shape.n_components, 10)
 
 
 @pytest.mark.parametrize("ext", [".obj", ".stl", ".glb"])

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..convert.neutral import colors_to_uint8
 from ..util.files import atomic_write
 from ..util.optional import require
 from ._common import FileFormat, mesh_arrays
@@ -32,8 +33,10 @@ def write_glb(path: str | os.PathLike[str], mesh: TriangleMesh) -> Path:
     trimesh = require("trimesh", extra="trimesh")
     v, f = mesh_arrays(mesh)
     colors = getattr(mesh, "vertex_colors", None)
+    # colours as 8-bit RGBA: trimesh drops float colours ("unable to convert colors!")
     tm = trimesh.Trimesh(vertices=v, faces=f,
-                         vertex_colors=None if colors is None else np.asarray(colors),
+                         vertex_colors=None if colors is None else colors_to_uint8(
+                             np.asarray(colors, dtype=np.float64)),
                          process=False)
     blob = tm.export(file_type="glb")
     with atomic_write(path, "wb") as fh:
