@@ -234,8 +234,10 @@ def _vertex_labels(spec: AlphaSpectrum, alpha: float) -> tuple[int, NDArray[np.i
             k = int(np.searchsorted(w, alpha, side="left"))
             at["labels"] = _connected(_n_unique(spec), a[:k], b[:k])
         else:
-            e = np.compress(_face_in_complex(spec.edges, alpha), _unique_edges(spec), axis=0)
-            at["labels"] = _connected(_n_unique(spec), e[:, 0], e[:, 1])
+            # each column masked on its own: two contiguous arrays for the union-find, not a
+            # (k, 2) copy and then two more (fresh pages cost more than the copies)
+            ue, keep = _unique_edges(spec), _face_in_complex(spec.edges, alpha)
+            at["labels"] = _connected(_n_unique(spec), ue[:, 0][keep], ue[:, 1][keep])
     return at["labels"]
 
 
