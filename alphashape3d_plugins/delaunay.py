@@ -109,6 +109,15 @@ def _kernel_graph() -> Any:
     return mod if hasattr(mod, "label_components") else None
 
 
+def _links(a: NDArray[np.integer], b: NDArray[np.integer]
+           ) -> tuple[NDArray[np.integer], NDArray[np.integer]]:
+    """Link ends as the kernel's graph functions take them: both int32 (kept as they are,
+    when they are), else both int64; C-contiguous."""
+    if a.dtype == np.int32 and b.dtype == np.int32:
+        return np.ascontiguousarray(a), np.ascontiguousarray(b)
+    return np.ascontiguousarray(a, dtype=np.int64), np.ascontiguousarray(b, dtype=np.int64)
+
+
 def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer], *,
                      roots: bool = False
                      ) -> tuple[int, NDArray[np.int32], NDArray[np.integer] | None]:
@@ -138,13 +147,7 @@ def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
     """
     k = _kernel_graph()
     if k is not None and n_nodes < 2**31 - 1:
-        if a.dtype == np.int32 and b.dtype == np.int32:
-            a32, b32 = np.ascontiguousarray(a), np.ascontiguousarray(b)
-            count, lab, root = k.label_components(int(n_nodes), a32, b32, roots=roots)
-        else:
-            count, lab, root = k.label_components(
-                int(n_nodes), np.ascontiguousarray(a, dtype=np.int64),
-                np.ascontiguousarray(b, dtype=np.int64), roots=roots)
+        count, lab, root = k.label_components(int(n_nodes), *_links(a, b), roots=roots)
         return int(count), lab, root
     from scipy import sparse
     from scipy.sparse import csgraph
@@ -169,12 +172,8 @@ def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
     k = _kernel_graph()
     if k is None or not hasattr(k, "spanning_forest") or n_nodes >= 2**31 - 1:
         return None
-    order = np.ascontiguousarray(order, dtype=np.int64)
-    if a.dtype == np.int32 and b.dtype == np.int32:
-        return np.asarray(k.spanning_forest(int(n_nodes), np.ascontiguousarray(a),
-                                            np.ascontiguousarray(b), order))
-    return np.asarray(k.spanning_forest(int(n_nodes), np.ascontiguousarray(a, dtype=np.int64),
-                                        np.ascontiguousarray(b, dtype=np.int64), order))
+    return np.asarray(k.spanning_forest(int(n_nodes), *_links(a, b),
+                                        np.ascontiguousarray(order, dtype=np.int64)))
 
 
 def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
