@@ -14,36 +14,56 @@
 
 namespace as3d {
 
+// Disjoint sets over the caller's scratch parent[] of n entries (path halving; the smaller
+// root wins, so every root is the smallest node of its set).
+template <class L>
+struct DisjointSets {
+  L* parent;
+  DisjointSets(L* p, std::int64_t n) : parent(p) {
+    for (std::int64_t v = 0; v < n; ++v) parent[v] = L(v);
+  }
+  L find(L v) const {
+    while (parent[v] != v) {
+      parent[v] = parent[parent[v]];
+      v = parent[v];
+    }
+    return v;
+  }
+  // Join the sets of x and y; false when they were one set already.
+  bool unite(L x, L y) const {
+    const L rx = find(x), ry = find(y);
+    if (rx == ry) return false;
+    if (rx < ry)
+      parent[ry] = rx;
+    else
+      parent[rx] = ry;
+    return true;
+  }
+};
+
+// Link i's ends, checked to lie in [0, n).
+inline void check_link(std::int64_t i, std::int64_t x, std::int64_t y, std::int64_t n) {
+  if (x < 0 || x >= n || y < 0 || y >= n)
+    throw std::invalid_argument("link " + std::to_string(i) + " has a node outside [0, " +
+                                std::to_string(n) + ")");
+}
+
 // parent[] is the caller's scratch of n entries (any content on entry).  label[] receives the
 // component of every node (0..count-1, ranked by smallest node); root[] (optional) the smallest
 // node of every node's component.  Links a[i] -- b[i] with both ends in [0, n), else throws.
 template <class I, class L>
 std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64_t m,
                               L* parent, std::int32_t* label, L* root) {
-  for (std::int64_t v = 0; v < n; ++v) parent[v] = L(v);
-  auto find = [parent](L v) {
-    while (parent[v] != v) {
-      parent[v] = parent[parent[v]];
-      v = parent[v];
-    }
-    return v;
-  };
+  const DisjointSets<L> sets(parent, n);
   for (std::int64_t i = 0; i < m; ++i) {
     const std::int64_t x = std::int64_t(a[i]), y = std::int64_t(b[i]);
-    if (x < 0 || x >= n || y < 0 || y >= n)
-      throw std::invalid_argument("link " + std::to_string(i) + " has a node outside [0, " +
-                                  std::to_string(n) + ")");
-    L rx = find(L(x)), ry = find(L(y));
-    if (rx == ry) continue;
-    if (rx < ry)
-      parent[ry] = rx;
-    else
-      parent[rx] = ry;
+    check_link(i, x, y, n);
+    sets.unite(L(x), L(y));
   }
   // Roots are the smallest nodes of their sets, so a node's root is labelled before it.
   std::int64_t count = 0;
   for (std::int64_t v = 0; v < n; ++v) {
-    const L r = find(L(v));
+    const L r = sets.find(L(v));
     parent[v] = r;
     label[v] = r == L(v) ? std::int32_t(count++) : label[r];
     if (root) root[v] = r;
@@ -57,30 +77,15 @@ std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64
 template <class I, class O, class L>
 void spanning_forest(std::int64_t n, const I* a, const I* b, std::int64_t m, const O* order,
                      L* parent, bool* keep) {
-  for (std::int64_t v = 0; v < n; ++v) parent[v] = L(v);
+  const DisjointSets<L> sets(parent, n);
   for (std::int64_t i = 0; i < m; ++i) keep[i] = false;
-  auto find = [parent](L v) {
-    while (parent[v] != v) {
-      parent[v] = parent[parent[v]];
-      v = parent[v];
-    }
-    return v;
-  };
   for (std::int64_t s = 0; s < m; ++s) {
     const std::int64_t i = std::int64_t(order[s]);
     if (i < 0 || i >= m)
       throw std::invalid_argument("order[" + std::to_string(s) + "] is not a link index");
     const std::int64_t x = std::int64_t(a[i]), y = std::int64_t(b[i]);
-    if (x < 0 || x >= n || y < 0 || y >= n)
-      throw std::invalid_argument("link " + std::to_string(i) + " has a node outside [0, " +
-                                  std::to_string(n) + ")");
-    L rx = find(L(x)), ry = find(L(y));
-    if (rx == ry) continue;
-    if (rx < ry)
-      parent[ry] = rx;
-    else
-      parent[rx] = ry;
-    keep[i] = true;
+    check_link(i, x, y, n);
+    keep[i] = sets.unite(L(x), L(y));
   }
 }
 
