@@ -189,3 +189,11 @@ def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int64], dict(shape=
 
 @overload
 def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
+
+def argsort_weights(w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> NDArray[numpy.int64]:
+    """
+    The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or
+    descending when ``descending=True``: exactly numpy's ``argsort(w, kind="stable")`` (or of
+    ``-w``), -0.0 equal to 0.0 and NaNs last in input order, by a radix sort of the weights' bits
+    (int64, (m,)). Releases the GIL.
+    """

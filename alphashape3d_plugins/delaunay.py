@@ -192,3 +192,15 @@ def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
             pass  # a vertex id beyond n_vertices: numpy's keys, as before
     key = np.minimum(src, dst) * np.int64(max(n_vertices, 1)) + np.maximum(src, dst)
     return np.argsort(key, kind="stable")
+
+
+def argsort_weights(w: NDArray[np.float64], *, descending: bool = False) -> NDArray[np.int64]:
+    """The stable argsort of float weights: ``np.argsort(w, kind="stable")``, or of ``-w`` when
+    ``descending``, bit for bit (-0.0 equal to 0.0, NaNs last in input order), by the kernel's
+    radix sort (on TBB threads) when it is built, else by numpy."""
+    k = _kernel_graph()
+    w = np.ascontiguousarray(w, dtype=np.float64)
+    if k is not None and hasattr(k, "argsort_weights"):
+        return np.asarray(k.argsort_weights(w, descending=descending))
+    return np.argsort(-w if descending else w, kind="stable")
+

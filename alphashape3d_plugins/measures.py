@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from . import orient
 from ._geometry import cross
 from .backends import is_exact
-from .delaunay import kruskal_forest, label_components
+from .delaunay import argsort_weights, kruskal_forest, label_components
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
@@ -179,9 +179,7 @@ def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
         return np.empty(0), a[:0], b[:0]
     sign = -1.0 if descending else 1.0
     idx = _index_dtype(n_nodes)
-    # Any order of equal weights gives the same sorted forest weights and the same
-    # components below every alpha, so the faster unstable sort (1.3x on 1.3e7 floats).
-    ranked = np.argsort(sign * w)
+    ranked = argsort_weights(w, descending=descending)
     keep = kruskal_forest(n_nodes, a, b, ranked)
     if keep is not None:
         # The kernel's Kruskal (one union-find pass in weight order, no matrix): the links it
@@ -190,7 +188,6 @@ def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
         if descending:
             sel = sel[::-1]
         return w[sel], a[sel].astype(idx), b[sel].astype(idx)
-    ranked = np.argsort(sign * w, kind="stable")
     sparse, csgraph = _sparse()  # without the kernel: scipy's minimum_spanning_tree
     exact = bool(np.isfinite(w).all() and (w > 0).all())
     if exact:
@@ -431,7 +428,7 @@ def _direct(spec: AlphaSpectrum, alphas: NDArray[np.float64], forest: str) -> bo
 def volume_curve(spec: AlphaSpectrum, alphas: NDArray[np.float64]) -> NDArray[np.float64]:
     """Volume at every alpha: tetrahedra sorted by radius, cumulative volume."""
     def make() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        order = np.argsort(spec.tetrahedra.rho, kind="stable")
+        order = argsort_weights(spec.tetrahedra.rho)
         return spec.tetrahedra.rho[order], np.r_[0.0, np.cumsum(spec.tetra_volumes[order])]
     rho, cum = _cache(spec, "volume_curve", make)
     return cum[_count_entered(rho, alphas)]

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from alphashape3d_plugins import AlphaSpectrum, delaunay, manifold, measures
 from alphashape3d_plugins.mesh import mesh_topology
@@ -185,6 +187,46 @@ def test_edge_order_is_stable_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
     np.testing.assert_array_equal(delaunay.edge_order(src, dst, 60),
                                   np.argsort(key, kind="stable"))
 
+
+
+_SPECIAL = st.sampled_from([0.0, -0.0, np.inf, -np.inf, np.nan, -np.nan, 1.0, -1.0, 5e-324,
+                            np.finfo(float).max, 0.1])
+
+
+@pytest.mark.skipif(delaunay._kernel_graph() is None
+                    or not hasattr(delaunay._kernel_graph(), "argsort_weights"),
+                    reason="kernel without argsort_weights")
+@given(w=st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), _SPECIAL),
+                  max_size=300),
+       descending=st.booleans())
+@settings(max_examples=200, deadline=None)
+def test_argsort_weights_is_numpy_stable(w: list[float], descending: bool) -> None:
+    """The kernel's radix sort = numpy's stable argsort: ties (few distinct values), signed
+    zeros, NaNs of either sign, infinities, subnormals."""
+    arr = np.array(w, dtype=np.float64)
+    want = np.argsort(-arr if descending else arr, kind="stable")
+    np.testing.assert_array_equal(delaunay.argsort_weights(arr, descending=descending), want)
+
+
+@pytest.mark.skipif(delaunay._kernel_graph() is None
+                    or not hasattr(delaunay._kernel_graph(), "argsort_weights"),
+                    reason="kernel without argsort_weights")
+@pytest.mark.parametrize("values", ["random", "ties", "narrow"])
+def test_argsort_weights_large_is_numpy_stable(monkeypatch: pytest.MonkeyPatch,
+                                               values: str) -> None:
+    """Past the size where the sort runs in chunks on threads (2**16), with the numpy
+    fallback as well."""
+    rng = np.random.default_rng(17)
+    n = 300_001
+    w = {"random": rng.standard_normal(n) * 10.0 ** rng.integers(-300, 300, n),
+         "ties": rng.integers(0, 7, n).astype(float),
+         "narrow": 0.25 + rng.random(n) * 1e-9}[values]
+    for descending in (False, True):
+        want = np.argsort(-w if descending else w, kind="stable")
+        np.testing.assert_array_equal(delaunay.argsort_weights(w, descending=descending), want)
+    monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
+    np.testing.assert_array_equal(delaunay.argsort_weights(w, descending=True),
+                                  np.argsort(-w, kind="stable"))
 
 def test_fan_labels_union_find_is_pointer_doubling() -> None:
     """Orbits by union-find (a permutation) = the old pointer doubling, full and partial."""

@@ -490,6 +490,21 @@ NpArray<std::int64_t> edge_order_py(std::int64_t n_vertices, LinksIn<I> src, Lin
   return to_numpy(order);
 }
 
+using WeightsIn = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+NpArray<std::int64_t> argsort_weights_py(WeightsIn w, bool descending) {
+  const std::int64_t m = std::int64_t(w.shape(0));
+  Buf<std::int64_t> order(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    if (m < (std::int64_t(1) << 32))
+      as3d::argsort_weights<std::uint32_t>(w.data(), m, descending, order.data());
+    else
+      as3d::argsort_weights<std::int64_t>(w.data(), m, descending, order.data());
+  }
+  return to_numpy(order);
+}
+
 }  // namespace
 
 // Registered from the module init above (a second NB_MODULE is not allowed): see
@@ -538,5 +553,11 @@ ValueError
     A vertex outside [0, n_vertices), mismatched lengths.
 )doc");
   m.def("edge_order", &edge_order_py<std::int32_t>, "n_vertices"_a, "src"_a, "dst"_a);
+  m.def("argsort_weights", &argsort_weights_py, "w"_a, nb::kw_only(), "descending"_a = false,
+        R"doc(The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or
+descending when ``descending=True``: exactly numpy's ``argsort(w, kind="stable")`` (or of
+``-w``), -0.0 equal to 0.0 and NaNs last in input order, by a radix sort of the weights' bits
+(int64, (m,)). Releases the GIL.
+)doc");
 }
 // ---- end of the graph.hpp block --------------------------------------------------------------

@@ -2,15 +2,26 @@
 // union-find (path halving, the smaller root wins): one pass over the links and one over the
 // nodes, no sort, no adjacency matrix.  The labels are the components ranked by their smallest
 // node, i.e. exactly the labels of scipy.sparse.csgraph.connected_components(directed=False);
-// and Kruskal's spanning forest over links in a given order.
+// Kruskal's spanning forest over links in a given order; and the stable argsort of weights
+// that feeds it (a radix sort).
 //
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "buffer.hpp"
+
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#endif
 
 namespace as3d {
 
@@ -131,4 +142,104 @@ void edge_order(std::int64_t n, const I* src, const I* dst, std::int64_t m,
   }
 }
 
+// An unsigned key that sorts like the double x (or -x): -0.0 as +0.0, and every NaN after
+// +inf, in input order among themselves -- numpy's order for a stable sort.
+inline std::uint64_t weight_key(double x, bool negate) {
+  if (negate) x = -x;
+  if (x != x) return ~std::uint64_t(0);
+  if (x == 0.0) x = 0.0;
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  return (u >> 63) ? ~u : (u | (std::uint64_t(1) << 63));
+}
+
+// One entry of the radix sort: the key and the row it came from (packed: 12 bytes moved per
+// entry and pass when Idx is uint32).
+#pragma pack(push, 1)
+template <class Idx>
+struct KeyRow {
+  std::uint64_t key;
+  Idx row;
+};
+#pragma pack(pop)
+
+// Run body(c) for the chunks c = 0 .. chunks-1, on TBB threads when the kernel has TBB.
+template <class F>
+void for_chunks(int chunks, const F& body) {
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::parallel_for(0, chunks, [&](int c) { body(c); });
+#else
+  for (int c = 0; c < chunks; ++c) body(c);
+#endif
+}
+
+// The stable argsort of w (ascending, or of -w when descending): order[] receives exactly
+// numpy's argsort(w or -w, kind="stable").  A least-significant-digit radix sort of the 64-bit
+// keys in 8-bit digits, over contiguous chunks (one per thread): a chunk's histogram gives its
+// entries their places behind those of the chunks before it, so the sort stays stable.  A
+// digit that every key shares costs no pass (weights in a narrow range share their sign and
+// exponent bits).  (Measured at 1.34e7 random weights, one thread: 8-bit digits 1.50 s,
+// 11-bit 1.63 s, 16-bit 1.67 s, a 16-bit MSD pass then std::sort per bucket 1.97 s.)
+template <class Idx>
+void argsort_weights(const double* w, std::int64_t m, bool descending, std::int64_t* order) {
+  constexpr int kBits = 8, kPasses = 64 / kBits;
+  constexpr std::size_t kBuckets = std::size_t(1) << kBits;
+  const std::size_t n = std::size_t(m);
+  int chunks = 1;
+#ifdef CGAL_LINKED_WITH_TBB
+  if (n >= (std::size_t(1) << 16)) chunks = std::max(1, tbb::this_task_arena::max_concurrency());
+#endif
+  const std::size_t step = (n + std::size_t(chunks) - 1) / std::size_t(chunks);
+  auto lo = [&](int c) { return std::min(n, std::size_t(c) * step); };
+  auto hi = [&](int c) { return std::min(n, std::size_t(c + 1) * step); };
+  // malloc'ed, not value-initialised: a fresh page costs as much as a pass here.
+  Buf<KeyRow<Idx>> a(n, 0), b;
+  // count[c][p][d]: entries of chunk c whose digit p is d, in the input order (a first pass).
+  std::vector<std::size_t> count(std::size_t(chunks) * kPasses * kBuckets, 0);
+  for_chunks(chunks, [&](int c) {
+    std::size_t* h = count.data() + std::size_t(c) * kPasses * kBuckets;
+    for (std::size_t i = lo(c); i < hi(c); ++i) {
+      const std::uint64_t k = weight_key(w[i], descending);
+      a[i].key = k;
+      a[i].row = Idx(i);
+      for (int p = 0; p < kPasses; ++p) ++h[p * kBuckets + ((k >> (p * kBits)) & (kBuckets - 1))];
+    }
+  });
+  std::vector<int> passes;
+  for (int p = 0; p < kPasses; ++p) {
+    bool shared = false;
+    for (std::size_t d = 0; d < kBuckets && !shared; ++d) {
+      std::size_t total = 0;
+      for (int c = 0; c < chunks; ++c) total += count[(std::size_t(c) * kPasses + p) * kBuckets + d];
+      shared = total == n;
+    }
+    if (!shared) passes.push_back(p);
+  }
+  if (!passes.empty()) b = Buf<KeyRow<Idx>>(n, 0);
+  std::vector<std::size_t> place(std::size_t(chunks) * kBuckets);
+  for (std::size_t q = 0; q < passes.size(); ++q) {
+    const int p = passes[q], shift = p * kBits;
+    if (q > 0) {  // the chunks hold other entries now: their histograms of digit p again
+      for_chunks(chunks, [&](int c) {
+        std::size_t* h = count.data() + (std::size_t(c) * kPasses + p) * kBuckets;
+        std::fill(h, h + kBuckets, std::size_t(0));
+        for (std::size_t i = lo(c); i < hi(c); ++i) ++h[(a[i].key >> shift) & (kBuckets - 1)];
+      });
+    }
+    std::size_t sum = 0;  // bucket d of chunk c starts after bucket d of the chunks before c
+    for (std::size_t d = 0; d < kBuckets; ++d)
+      for (int c = 0; c < chunks; ++c) {
+        place[std::size_t(c) * kBuckets + d] = sum;
+        sum += count[(std::size_t(c) * kPasses + p) * kBuckets + d];
+      }
+    for_chunks(chunks, [&](int c) {
+      std::size_t* at = place.data() + std::size_t(c) * kBuckets;
+      for (std::size_t i = lo(c); i < hi(c); ++i) b[at[(a[i].key >> shift) & (kBuckets - 1)]++] = a[i];
+    });
+    std::swap(a, b);
+  }
+  for_chunks(chunks, [&](int c) {
+    for (std::size_t i = lo(c); i < hi(c); ++i) order[i] = std::int64_t(a[i].row);
+  });
+}
 }  // namespace as3d
