@@ -190,6 +190,25 @@ def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int64], dict(shape=
 @overload
 def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
 
+@overload
+def label_complex(n_nodes: int, ends: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha: float, *, complement: bool = False, roots: bool = False) -> tuple:
+    """
+    Connected components of the links ``ends[i, 0] -- ends[i, 1]``
+    ((m, 2), C-contiguous, int32 or int64) of the simplices in the alpha-complex at ``alpha``
+    (``mu < alpha``, or ``rho < alpha`` when not ``attached``), or of those not in it when
+    ``complement=True``; an end of -1 is node ``n_nodes - 1``. One pass over the tables, no mask
+    and no copy of the links. Returns ``(count, labels, roots)`` as ``label_components``. Releases
+    the GIL.
+
+    Raises
+    ------
+    ValueError
+        A link end outside [-1, n_nodes), mismatched lengths, n_nodes < 1 or >= 2**31 - 1.
+    """
+
+@overload
+def label_complex(n_nodes: int, ends: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha: float, *, complement: bool = False, roots: bool = False) -> tuple: ...
+
 def argsort_weights(w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> NDArray[numpy.int64]:
     """
     The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or

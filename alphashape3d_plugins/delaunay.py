@@ -163,6 +163,27 @@ def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
     return int(count), labels, first[labels]
 
 
+def label_complex(n_nodes: int, ends: NDArray[np.integer], rho: NDArray[np.float64],
+                  mu: NDArray[np.float64], attached: NDArray[np.bool_], alpha: float, *,
+                  complement: bool = False) -> tuple[int, NDArray[np.int32]] | None:
+    """(count, label per node) of the links ``ends[i, 0] -- ends[i, 1]`` of the simplices in
+    the alpha-complex at ``alpha`` (``mu < alpha``, or ``rho < alpha`` when not ``attached``),
+    or of those not in it with ``complement``; an end of -1 is node ``n_nodes - 1``. By the
+    kernel in one pass over the tables (no mask, no masked copies of the links); None when the
+    kernel is not built (or predates ``label_complex``): the caller then masks the links and
+    calls :func:`label_components`."""
+    k = _kernel_graph()
+    if k is None or not hasattr(k, "label_complex") or not 0 < n_nodes < 2**31 - 1:
+        return None
+    if ends.dtype not in (np.int32, np.int64):
+        ends = ends.astype(np.int64)
+    count, lab, _ = k.label_complex(int(n_nodes), np.ascontiguousarray(ends),
+                                    np.ascontiguousarray(rho, dtype=np.float64),
+                                    np.ascontiguousarray(mu, dtype=np.float64),
+                                    np.ascontiguousarray(attached, dtype=np.bool_),
+                                    float(alpha), complement=complement)
+    return int(count), lab
+
 def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
                    order: NDArray[np.int64]) -> NDArray[np.bool_] | None:
     """Kruskal's spanning forest by the compiled kernel: the links ``a[i] -- b[i]`` taken in

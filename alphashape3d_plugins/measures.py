@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from . import orient
 from ._geometry import cross
 from .backends import is_exact
-from .delaunay import argsort_weights, kruskal_forest, label_components
+from .delaunay import argsort_weights, kruskal_forest, label_complex, label_components
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
@@ -158,6 +158,28 @@ def _face_in_complex(table: Any, alpha: float) -> NDArray[np.bool_]:
     return inside
 
 
+def _complex_labels(n_nodes: int, ends: NDArray[np.integer], table: Any, alpha: float, *,
+                    complement: bool = False) -> tuple[int, NDArray[np.int32]]:
+    """(count, label per node) of the graph whose links ``ends[i, 0] -- ends[i, 1]`` are the
+    simplices of ``table`` in the complex at ``alpha`` (:func:`_face_in_complex`), or those
+    not in it with ``complement``; an end of -1 is node ``n_nodes - 1`` (the outside).
+
+    The kernel reads the tables once (:func:`delaunay.label_complex`: no mask, no masked
+    copies of the links); without it, a mask and :func:`_connected`."""
+    got = label_complex(n_nodes, ends, table.rho, table.mu, table.attached, alpha,
+                        complement=complement)
+    if got is not None:
+        return got
+    keep = _face_in_complex(table, alpha)
+    if complement:
+        keep = ~keep
+    a, b = ends[:, 0][keep], ends[:, 1][keep]
+    if complement:
+        a = np.where(a == -1, n_nodes - 1, a)
+        b = np.where(b == -1, n_nodes - 1, b)
+    return _connected(n_nodes, a, b)
+
+
 def _connected(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer]
                ) -> tuple[int, NDArray[np.int32]]:
     """(count, label per node) of the undirected graph with links ``a[i] -- b[i]``: the
@@ -231,10 +253,8 @@ def _vertex_labels(spec: AlphaSpectrum, alpha: float) -> tuple[int, NDArray[np.i
             k = int(np.searchsorted(w, alpha, side="left"))
             at["labels"] = _connected(_n_unique(spec), a[:k], b[:k])
         else:
-            # each column masked on its own: two contiguous arrays for the union-find, not a
-            # (k, 2) copy and then two more (fresh pages cost more than the copies)
-            ue, keep = _unique_edges(spec), _face_in_complex(spec.edges, alpha)
-            at["labels"] = _connected(_n_unique(spec), ue[:, 0][keep], ue[:, 1][keep])
+            at["labels"] = _complex_labels(_n_unique(spec), _unique_edges(spec), spec.edges,
+                                           alpha)
     return at["labels"]
 
 
@@ -255,9 +275,9 @@ def _b2_at(spec: AlphaSpectrum, alpha: float) -> int:
     at = _at_cache(spec, alpha)
     if "b2" not in at:
         n_tet = len(spec.tetrahedra)
-        tt = spec.triangles.tetrahedra[~_face_in_complex(spec.triangles, alpha)]
-        other = np.where(tt[:, 1] >= 0, tt[:, 1], n_tet)  # node n_tet = the outside
-        count, _ = _connected(n_tet + 1, tt[:, 0], other)
+        # node n_tet = the outside (the -1 of a hull triangle's second cell)
+        count, _ = _complex_labels(n_tet + 1, spec.triangles.tetrahedra, spec.triangles, alpha,
+                                   complement=True)
         # Cells in the shape have every face in the complex: each is a node of its own.
         n_in = int(np.count_nonzero(alpha > spec.tetrahedra.rho))
         at["b2"] = count - n_in - 1

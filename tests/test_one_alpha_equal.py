@@ -149,6 +149,37 @@ def test_label_components_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch, dtype
         kernel.label_components(3, np.array([0, 5]), np.array([1, 2]))
 
 
+
+@pytest.mark.skipif(delaunay._kernel_graph() is None
+                    or not hasattr(delaunay._kernel_graph(), "label_complex"),
+                    reason="kernel without label_complex")
+@pytest.mark.parametrize("dtype", [np.int32, np.int64])
+@pytest.mark.parametrize("complement", [False, True])
+def test_label_complex_is_masked_union_find(dtype: type, complement: bool) -> None:
+    """The kernel's one-pass labels of the complex's links = the mask of tables.py's rule and
+    the union-find on the masked links, at alphas between, below, above and exactly at the
+    interval ends; -1 ends are the last node."""
+    rng = np.random.default_rng(19)
+    n, m = 3000, 5000
+    ends = rng.integers(0, n - 1, (m, 2)).astype(dtype)
+    ends[rng.random(m) < 0.1, 1] = -1
+    rho = rng.integers(0, 20, m) / 4.0  # ties with the alphas below
+    mu = rho + rng.integers(0, 8, m) / 4.0
+    attached = rng.random(m) < 0.3
+    for alpha in (0.1, 1.0, 2.25, 4.0, 100.0):
+        got = delaunay.label_complex(n, ends, rho, mu, attached, alpha, complement=complement)
+        keep = (mu < alpha) | ((rho < alpha) & ~attached)
+        if complement:
+            keep = ~keep
+        a, b = (np.where(c == -1, n - 1, c) for c in (ends[keep, 0], ends[keep, 1]))
+        want = delaunay.label_components(n, a, b)
+        assert got is not None and got[0] == want[0]
+        np.testing.assert_array_equal(got[1], want[1])
+    bad = ends.copy()
+    bad[3, 0] = -2
+    with pytest.raises(ValueError):
+        delaunay.label_complex(n, bad, rho, mu, np.zeros(m, dtype=bool), 100.0)
+
 @pytest.mark.parametrize("descending", [False, True])
 def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
                                          descending: bool) -> None:

@@ -458,6 +458,35 @@ nb::tuple label_components_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b, 
 }
 
 template <class I>
+using EndsIn = nb::ndarray<const I, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
+using ColumnIn = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using FlagsIn = nb::ndarray<const bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+template <class I>
+nb::tuple label_complex_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn rho, ColumnIn mu,
+                           FlagsIn attached, double alpha, bool complement, bool roots) {
+  if (n_nodes < 1) throw std::invalid_argument("n_nodes must be >= 1");
+  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  const std::int64_t m = std::int64_t(ends.shape(0));
+  if (std::int64_t(rho.shape(0)) != m || std::int64_t(mu.shape(0)) != m ||
+      std::int64_t(attached.shape(0)) != m)
+    throw std::invalid_argument("ends, rho, mu and attached: different lengths");
+  Buf<std::int32_t> parent(std::size_t(n_nodes), 0), label(std::size_t(n_nodes), 0);
+  Buf<std::int32_t> root(roots ? std::size_t(n_nodes) : 0, 0);
+  std::int64_t count;
+  {
+    nb::gil_scoped_release release;
+    count = as3d::label_complex<I, std::int32_t>(n_nodes, ends.data(), rho.data(), mu.data(),
+                                                 attached.data(), m, alpha, complement,
+                                                 parent.data(), label.data(),
+                                                 roots ? root.data() : nullptr);
+  }
+  if (roots) return nb::make_tuple(count, to_numpy(label), to_numpy(root));
+  return nb::make_tuple(count, to_numpy(label), nb::none());
+}
+
+template <class I>
 NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b,
                                  LinksIn<std::int64_t> order) {
   if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
@@ -553,6 +582,24 @@ ValueError
     A vertex outside [0, n_vertices), mismatched lengths.
 )doc");
   m.def("edge_order", &edge_order_py<std::int32_t>, "n_vertices"_a, "src"_a, "dst"_a);
+  const char* doc_complex = R"doc(Connected components of the links ``ends[i, 0] -- ends[i, 1]``
+((m, 2), C-contiguous, int32 or int64) of the simplices in the alpha-complex at ``alpha``
+(``mu < alpha``, or ``rho < alpha`` when not ``attached``), or of those not in it when
+``complement=True``; an end of -1 is node ``n_nodes - 1``. One pass over the tables, no mask
+and no copy of the links. Returns ``(count, labels, roots)`` as ``label_components``. Releases
+the GIL.
+
+Raises
+------
+ValueError
+    A link end outside [-1, n_nodes), mismatched lengths, n_nodes < 1 or >= 2**31 - 1.
+)doc";
+  m.def("label_complex", &label_complex_py<std::int64_t>, "n_nodes"_a, "ends"_a, "rho"_a,
+        "mu"_a, "attached"_a, "alpha"_a, nb::kw_only(), "complement"_a = false,
+        "roots"_a = false, doc_complex);
+  m.def("label_complex", &label_complex_py<std::int32_t>, "n_nodes"_a, "ends"_a, "rho"_a,
+        "mu"_a, "attached"_a, "alpha"_a, nb::kw_only(), "complement"_a = false,
+        "roots"_a = false);
   m.def("argsort_weights", &argsort_weights_py, "w"_a, nb::kw_only(), "descending"_a = false,
         R"doc(The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or
 descending when ``descending=True``: exactly numpy's ``argsort(w, kind="stable")`` (or of

@@ -59,15 +59,17 @@ inline void check_link(std::int64_t i, std::int64_t x, std::int64_t y, std::int6
                                 std::to_string(n) + ")");
 }
 
-// parent[] is the caller's scratch of n entries (any content on entry).  label[] receives the
-// component of every node (0..count-1, ranked by smallest node); root[] (optional) the smallest
-// node of every node's component.  Links a[i] -- b[i] with both ends in [0, n), else throws.
-template <class I, class L>
-std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64_t m,
-                              L* parent, std::int32_t* label, L* root) {
+// The components of the links that link(i, x, y) yields (true: link i joins x and y, both
+// checked to lie in [0, n); false: link i is left out).  parent[] is the caller's scratch of n
+// entries (any content on entry).  label[] receives the component of every node (0..count-1,
+// ranked by smallest node); root[] (optional) the smallest node of every node's component.
+template <class L, class Link>
+std::int64_t label_links(std::int64_t n, std::int64_t m, const Link& link, L* parent,
+                         std::int32_t* label, L* root) {
   const DisjointSets<L> sets(parent, n);
   for (std::int64_t i = 0; i < m; ++i) {
-    const std::int64_t x = std::int64_t(a[i]), y = std::int64_t(b[i]);
+    std::int64_t x, y;
+    if (!link(i, x, y)) continue;
     check_link(i, x, y, n);
     sets.unite(L(x), L(y));
   }
@@ -80,6 +82,38 @@ std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64
     if (root) root[v] = r;
   }
   return count;
+}
+
+// Links a[i] -- b[i], all of them.
+template <class I, class L>
+std::int64_t label_components(std::int64_t n, const I* a, const I* b, std::int64_t m,
+                              L* parent, std::int32_t* label, L* root) {
+  auto link = [&](std::int64_t i, std::int64_t& x, std::int64_t& y) {
+    x = std::int64_t(a[i]);
+    y = std::int64_t(b[i]);
+    return true;
+  };
+  return label_links(n, m, link, parent, label, root);
+}
+
+// The links ends[2 i] -- ends[2 i + 1] of the simplices in the alpha-complex at alpha -- those
+// with mu < alpha, or rho < alpha when not attached (tables.py's classification) -- or, with
+// complement, of those not in it; an end of -1 stands for node n - 1 (the outside, for the
+// cells of the triangles).  One pass over the tables: no mask, no copy of the links.
+template <class I, class L>
+std::int64_t label_complex(std::int64_t n, const I* ends, const double* rho, const double* mu,
+                           const bool* attached, std::int64_t m, double alpha, bool complement,
+                           L* parent, std::int32_t* label, L* root) {
+  auto link = [&](std::int64_t i, std::int64_t& x, std::int64_t& y) {
+    const bool in = mu[i] < alpha || (rho[i] < alpha && !attached[i]);
+    if (in == complement) return false;
+    x = std::int64_t(ends[2 * i]);
+    y = std::int64_t(ends[2 * i + 1]);
+    if (x == -1) x = n - 1;
+    if (y == -1) y = n - 1;
+    return true;
+  };
+  return label_links(n, m, link, parent, label, root);
 }
 
 // Kruskal: the links taken in the sequence order[0], order[1], ... (the caller sorts them by
