@@ -208,16 +208,17 @@ void for_chunks(int chunks, const F& body) {
 }
 
 // The stable argsort of w (ascending, or of -w when descending): order[] receives exactly
-// numpy's argsort(w or -w, kind="stable").  A least-significant-digit radix sort of the 64-bit
-// keys in 8-bit digits, over contiguous chunks (one per thread): a chunk's histogram gives its
-// entries their places behind those of the chunks before it, so the sort stays stable.  A
-// digit that every key shares costs no pass (weights in a narrow range share their sign and
-// exponent bits).  (Measured at 1.34e7 random weights, one thread: 8-bit digits 1.50 s,
-// 11-bit 1.63 s, 16-bit 1.67 s, a 16-bit MSD pass then std::sort per bucket 1.97 s.)
+// numpy's argsort(w or -w, kind="stable").  A least-significant-digit radix sort, in digits of
+// 11, 11 and 10 bits, of the 32 key bits from the highest bit where the keys differ down (bits
+// above it are the same in every key), over contiguous chunks (one per thread: a chunk's
+// histogram gives its entries their places behind those of the chunks before it, so the sort
+// stays stable); then the runs that share those 32 bits (a few entries each, for weights) are
+// sorted by the whole key and their input row.  A digit that every key shares costs no pass.
+// (Measured at 1.34e7 random weights, one thread, loaded machine: this 0.94 s; all 64 bits in
+// 8-bit digits 1.1-1.4 s, in 11-bit 1.6 s, in 16-bit 1.7 s; one 16-bit MSD pass then std::sort
+// per bucket 2.0 s; numpy's quicksort argsort 1.8-3 s in the same conditions.)
 template <class Idx>
 void argsort_weights(const double* w, std::int64_t m, bool descending, std::int64_t* order) {
-  constexpr int kBits = 8, kPasses = 64 / kBits;
-  constexpr std::size_t kBuckets = std::size_t(1) << kBits;
   const std::size_t n = std::size_t(m);
   int chunks = 1;
 #ifdef CGAL_LINKED_WITH_TBB
@@ -228,49 +229,65 @@ void argsort_weights(const double* w, std::int64_t m, bool descending, std::int6
   auto hi = [&](int c) { return std::min(n, std::size_t(c + 1) * step); };
   // malloc'ed, not value-initialised: a fresh page costs as much as a pass here.
   Buf<KeyRow<Idx>> a(n, 0), b;
-  // count[c][p][d]: entries of chunk c whose digit p is d, in the input order (a first pass).
-  std::vector<std::size_t> count(std::size_t(chunks) * kPasses * kBuckets, 0);
+  std::vector<std::uint64_t> kmin(std::size_t(chunks), ~std::uint64_t(0)),
+      kmax(std::size_t(chunks), 0);
   for_chunks(chunks, [&](int c) {
-    std::size_t* h = count.data() + std::size_t(c) * kPasses * kBuckets;
+    std::uint64_t mn = ~std::uint64_t(0), mx = 0;
     for (std::size_t i = lo(c); i < hi(c); ++i) {
       const std::uint64_t k = weight_key(w[i], descending);
       a[i].key = k;
       a[i].row = Idx(i);
-      for (int p = 0; p < kPasses; ++p) ++h[p * kBuckets + ((k >> (p * kBits)) & (kBuckets - 1))];
+      mn = std::min(mn, k);
+      mx = std::max(mx, k);
     }
+    kmin[std::size_t(c)] = mn;
+    kmax[std::size_t(c)] = mx;
   });
-  std::vector<int> passes;
-  for (int p = 0; p < kPasses; ++p) {
-    bool shared = false;
-    for (std::size_t d = 0; d < kBuckets && !shared; ++d) {
-      std::size_t total = 0;
-      for (int c = 0; c < chunks; ++c) total += count[(std::size_t(c) * kPasses + p) * kBuckets + d];
-      shared = total == n;
-    }
-    if (!shared) passes.push_back(p);
-  }
-  if (!passes.empty()) b = Buf<KeyRow<Idx>>(n, 0);
-  std::vector<std::size_t> place(std::size_t(chunks) * kBuckets);
-  for (std::size_t q = 0; q < passes.size(); ++q) {
-    const int p = passes[q], shift = p * kBits;
-    if (q > 0) {  // the chunks hold other entries now: their histograms of digit p again
-      for_chunks(chunks, [&](int c) {
-        std::size_t* h = count.data() + (std::size_t(c) * kPasses + p) * kBuckets;
-        std::fill(h, h + kBuckets, std::size_t(0));
-        for (std::size_t i = lo(c); i < hi(c); ++i) ++h[(a[i].key >> shift) & (kBuckets - 1)];
-      });
-    }
-    std::size_t sum = 0;  // bucket d of chunk c starts after bucket d of the chunks before c
-    for (std::size_t d = 0; d < kBuckets; ++d)
-      for (int c = 0; c < chunks; ++c) {
-        place[std::size_t(c) * kBuckets + d] = sum;
-        sum += count[(std::size_t(c) * kPasses + p) * kBuckets + d];
-      }
+  const std::uint64_t differ =
+      *std::min_element(kmin.begin(), kmin.end()) ^ *std::max_element(kmax.begin(), kmax.end());
+  int top = 0;
+  while (top < 63 && (differ >> (top + 1)) != 0) ++top;
+  const int shift = std::max(0, top - 31);  // the sort key: bits shift .. shift + 31
+  constexpr int kWidth[3] = {11, 11, 10};
+  constexpr std::size_t kMaxBuckets = std::size_t(1) << 11;
+  std::vector<std::size_t> count(std::size_t(chunks) * kMaxBuckets), place(count.size());
+  for (int p = 0, bit = shift; p < 3; bit += kWidth[p], ++p) {
+    const std::size_t buckets = std::size_t(1) << kWidth[p];
+    const std::uint64_t mask = buckets - 1;
     for_chunks(chunks, [&](int c) {
-      std::size_t* at = place.data() + std::size_t(c) * kBuckets;
-      for (std::size_t i = lo(c); i < hi(c); ++i) b[at[(a[i].key >> shift) & (kBuckets - 1)]++] = a[i];
+      std::size_t* h = count.data() + std::size_t(c) * kMaxBuckets;
+      std::fill(h, h + buckets, std::size_t(0));
+      for (std::size_t i = lo(c); i < hi(c); ++i) ++h[(a[i].key >> bit) & mask];
+    });
+    std::size_t sum = 0;  // bucket d of chunk c starts after bucket d of the chunks before c
+    bool shared = false;
+    for (std::size_t d = 0; d < buckets; ++d) {
+      const std::size_t first = sum;
+      for (int c = 0; c < chunks; ++c) {
+        place[std::size_t(c) * kMaxBuckets + d] = sum;
+        sum += count[std::size_t(c) * kMaxBuckets + d];
+      }
+      shared = shared || sum - first == n;
+    }
+    if (shared) continue;
+    if (!b.data()) b = Buf<KeyRow<Idx>>(n, 0);
+    for_chunks(chunks, [&](int c) {
+      std::size_t* at = place.data() + std::size_t(c) * kMaxBuckets;
+      for (std::size_t i = lo(c); i < hi(c); ++i) b[at[(a[i].key >> bit) & mask]++] = a[i];
     });
     std::swap(a, b);
+  }
+  if (shift > 0) {  // runs that share the 32 sorted bits: by the whole key, then the row
+    auto before = [](const KeyRow<Idx>& x, const KeyRow<Idx>& y) {
+      return x.key < y.key || (x.key == y.key && x.row < y.row);
+    };
+    for (std::size_t i = 0; i < n;) {
+      const std::uint64_t run = a[i].key >> shift;
+      std::size_t j = i + 1;
+      while (j < n && (a[j].key >> shift) == run) ++j;
+      if (j - i > 1) std::sort(a.data() + i, a.data() + j, before);
+      i = j;
+    }
   }
   for_chunks(chunks, [&](int c) {
     for (std::size_t i = lo(c); i < hi(c); ++i) order[i] = std::int64_t(a[i].row);
