@@ -209,6 +209,26 @@ def label_complex(n_nodes: int, ends: Annotated[NDArray[numpy.int64], dict(shape
 @overload
 def label_complex(n_nodes: int, ends: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha: float, *, complement: bool = False, roots: bool = False) -> tuple: ...
 
+@overload
+def weighted_forest(n_nodes: int, ends: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> tuple:
+    """
+    Kruskal's minimum spanning forest (maximum with
+    ``descending=True``) of the links ``ends[i, 0] -- ends[i, 1]`` ((m, 2), C-contiguous, int32 or
+    int64; an end of -1 is node ``n_nodes - 1``; parallel links allowed) with float64 weights
+    ``w``: the links are sorted with their ends by a radix sort and taken in the order of numpy's
+    ``argsort(w, kind="stable")`` (of ``-w`` when descending). Returns ``(weights, a, b)`` of the
+    forest's links in the order taken (float64, int32, int32; a weight -0.0 comes back as 0.0).
+    Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        A link end outside [-1, n_nodes), mismatched lengths, n_nodes < 1 or >= 2**31 - 1.
+    """
+
+@overload
+def weighted_forest(n_nodes: int, ends: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> tuple: ...
+
 def argsort_weights(w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> NDArray[numpy.int64]:
     """
     The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or

@@ -197,6 +197,25 @@ def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
                                         np.ascontiguousarray(order, dtype=np.int64)))
 
 
+def weighted_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float64], *,
+                    descending: bool = False
+                    ) -> tuple[NDArray[np.float64], NDArray[np.int32], NDArray[np.int32]] | None:
+    """Kruskal's minimum (or maximum) spanning forest of the links ``ends[i, 0] -- ends[i, 1]``
+    (an end of -1 is node ``n_nodes - 1``; parallel links allowed) weighted by ``w``, by the
+    kernel: the links sorted with their ends by a radix sort, taken in the order of
+    ``np.argsort(w (or -w), kind="stable")``. Returns ``(weights, a, b)`` of the forest's links
+    in the order taken, or None when the kernel is not built (or predates ``weighted_forest``):
+    the caller then uses :func:`argsort_weights` and :func:`kruskal_forest`, or scipy."""
+    k = _kernel_graph()
+    if k is None or not hasattr(k, "weighted_forest") or not 0 < n_nodes < 2**31 - 1:
+        return None
+    if ends.dtype not in (np.int32, np.int64):
+        ends = ends.astype(np.int64)
+    fw, fa, fb = k.weighted_forest(int(n_nodes), np.ascontiguousarray(ends),
+                                   np.ascontiguousarray(w, dtype=np.float64),
+                                   descending=descending)
+    return fw, fa, fb
+
 def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
                ) -> NDArray[np.int64]:
     """The permutation grouping half-edges ``src[h] -> dst[h]`` by undirected edge:

@@ -41,7 +41,13 @@ from numpy.typing import NDArray
 from . import orient
 from ._geometry import cross
 from .backends import is_exact
-from .delaunay import argsort_weights, kruskal_forest, label_complex, label_components
+from .delaunay import (
+    argsort_weights,
+    kruskal_forest,
+    label_complex,
+    label_components,
+    weighted_forest,
+)
 from .tables import State, classify_tetrahedra
 
 if TYPE_CHECKING:
@@ -460,6 +466,9 @@ def _vertex_forest(spec: AlphaSpectrum
     which two components of the complex merge, and which unique points each link joins."""
     def make() -> tuple[NDArray[np.float64], NDArray[np.integer], NDArray[np.integer]]:
         ue = _unique_edges(spec)
+        got = weighted_forest(_n_unique(spec), ue, spec.edges.low)
+        if got is not None:  # the kernel: links sorted with their ends, no gathers after
+            return got
         return _spanning_forest(_n_unique(spec), ue[:, 0], ue[:, 1], spec.edges.low)
     return _cache(spec, "msf_vertex", make)
 
@@ -497,6 +506,11 @@ def _msf_complement(spec: AlphaSpectrum) -> NDArray[np.float64]:
         tt = spec.triangles.tetrahedra
         low = spec.triangles.low
         n_tet = len(spec.tetrahedra)
+        # The kernel takes the table as it is: a hull triangle's -1 is the outside (node
+        # n_tet), and parallel links to it need no pruning in a union-find.
+        got = weighted_forest(n_tet + 1, tt, low, descending=True)
+        if got is not None:
+            return got[0][::-1]
         inner = tt[:, 1] >= 0
         # A cell with several hull faces has parallel links to the outside: keep the one that
         # leaves the complex last (the only one a maximum forest can use).

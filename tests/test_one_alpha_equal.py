@@ -207,6 +207,47 @@ def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
                                                                 want[2][s2])[1])
 
 
+
+@pytest.mark.skipif(delaunay._kernel_graph() is None
+                    or not hasattr(delaunay._kernel_graph(), "weighted_forest"),
+                    reason="kernel without weighted_forest")
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("descending", [False, True])
+@pytest.mark.parametrize("dtype", [np.int32, np.int64])
+def test_weighted_forest_is_kruskal(seed: int, descending: bool, dtype: type) -> None:
+    """The kernel's forest of a multigraph (parallel links, -1 ends = the last node, ties,
+    zeros, infinities) = Kruskal over numpy's stable argsort: the same links in the same
+    order, so the same sorted weights as scipy's forest of the pruned simple graph."""
+    rng = np.random.default_rng(seed)
+    n = 300
+    ends = rng.integers(0, n - 1, (2000, 2)).astype(dtype)
+    ends[rng.random(len(ends)) < 0.15, 1] = -1
+    ends = np.r_[ends, ends[:200]]  # parallel links
+    w = rng.integers(0, 40, len(ends)).astype(float)
+    w[::29] = np.inf
+    got = delaunay.weighted_forest(n, ends, w, descending=descending)
+    assert got is not None
+    a = np.where(ends[:, 0] == -1, n - 1, ends[:, 0])
+    b = np.where(ends[:, 1] == -1, n - 1, ends[:, 1])
+    order = np.argsort(-w if descending else w, kind="stable")
+    keep = delaunay.kruskal_forest(n, a, b, order)
+    assert keep is not None
+    sel = order[keep[order]]
+    np.testing.assert_array_equal(got[0], w[sel])
+    np.testing.assert_array_equal(got[1], a[sel])
+    np.testing.assert_array_equal(got[2], b[sel])
+    # against scipy on the simple graph: the best of each set of parallel links
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    simple = (lo != hi)
+    srt = np.lexsort((w if descending else -w, hi, lo))
+    srt = srt[simple[srt]]
+    last = np.r_[(lo[srt][1:] != lo[srt][:-1]) | (hi[srt][1:] != hi[srt][:-1]), True]
+    pick = srt[last]
+    want = measures._spanning_forest(n, lo[pick], hi[pick], w[pick], descending=descending)
+    np.testing.assert_array_equal(np.sort(got[0]), want[0])
+    with pytest.raises(ValueError):
+        delaunay.weighted_forest(n, np.array([[0, n]], dtype=dtype), np.ones(1))
+
 def test_edge_order_is_stable_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
     rng = np.random.default_rng(13)
     faces = rng.integers(0, 60, (2000, 3))

@@ -487,6 +487,28 @@ nb::tuple label_complex_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn rho, C
 }
 
 template <class I>
+nb::tuple weighted_forest_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn w, bool descending) {
+  if (n_nodes < 1) throw std::invalid_argument("n_nodes must be >= 1");
+  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  const std::int64_t m = std::int64_t(ends.shape(0));
+  if (std::int64_t(w.shape(0)) != m) throw std::invalid_argument("ends and w: different lengths");
+  const std::size_t room = std::size_t(std::min<std::int64_t>(m, n_nodes - 1));
+  Buf<std::int32_t> parent(std::size_t(n_nodes), 0), fa(room, 0), fb(room, 0);
+  Buf<double> fw(room, 0);
+  std::int64_t k;
+  {
+    nb::gil_scoped_release release;
+    k = as3d::weighted_forest<I, std::int32_t>(n_nodes, ends.data(), w.data(), m, descending,
+                                               parent.data(), fw.data(), fa.data(), fb.data());
+  }
+  fw.truncate(std::size_t(k));
+  fa.truncate(std::size_t(k));
+  fb.truncate(std::size_t(k));
+  return nb::make_tuple(to_numpy(fw), to_numpy(fa), to_numpy(fb));
+}
+
+template <class I>
 NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b,
                                  LinksIn<std::int64_t> order) {
   if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
@@ -600,6 +622,23 @@ ValueError
   m.def("label_complex", &label_complex_py<std::int32_t>, "n_nodes"_a, "ends"_a, "rho"_a,
         "mu"_a, "attached"_a, "alpha"_a, nb::kw_only(), "complement"_a = false,
         "roots"_a = false);
+  const char* doc_wforest = R"doc(Kruskal's minimum spanning forest (maximum with
+``descending=True``) of the links ``ends[i, 0] -- ends[i, 1]`` ((m, 2), C-contiguous, int32 or
+int64; an end of -1 is node ``n_nodes - 1``; parallel links allowed) with float64 weights
+``w``: the links are sorted with their ends by a radix sort and taken in the order of numpy's
+``argsort(w, kind="stable")`` (of ``-w`` when descending). Returns ``(weights, a, b)`` of the
+forest's links in the order taken (float64, int32, int32; a weight -0.0 comes back as 0.0).
+Releases the GIL.
+
+Raises
+------
+ValueError
+    A link end outside [-1, n_nodes), mismatched lengths, n_nodes < 1 or >= 2**31 - 1.
+)doc";
+  m.def("weighted_forest", &weighted_forest_py<std::int64_t>, "n_nodes"_a, "ends"_a, "w"_a,
+        nb::kw_only(), "descending"_a = false, doc_wforest);
+  m.def("weighted_forest", &weighted_forest_py<std::int32_t>, "n_nodes"_a, "ends"_a, "w"_a,
+        nb::kw_only(), "descending"_a = false);
   m.def("argsort_weights", &argsort_weights_py, "w"_a, nb::kw_only(), "descending"_a = false,
         R"doc(The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or
 descending when ``descending=True``: exactly numpy's ``argsort(w, kind="stable")`` (or of

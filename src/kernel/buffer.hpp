@@ -44,6 +44,13 @@ class Buf {
   const T& operator[](std::size_t i) const { return p_[i]; }
   std::size_t rows() const { return rows_; }
   std::size_t cols() const { return cols_; }
+  // Keep the first `rows` rows only (the tail goes back to the allocator).
+  void truncate(std::size_t rows) {
+    if (rows >= rows_) return;
+    rows_ = rows;
+    const std::size_t count = std::max<std::size_t>(1, rows * std::max<std::size_t>(1, cols_));
+    if (void* q = std::realloc(p_, count * sizeof(T))) p_ = static_cast<T*>(q);
+  }
   // Give up ownership (the caller frees with big_free).
   T* release() noexcept {
     T* p = p_;

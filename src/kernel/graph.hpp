@@ -187,13 +187,26 @@ inline std::uint64_t weight_key(double x, bool negate) {
   return (u >> 63) ? ~u : (u | (std::uint64_t(1) << 63));
 }
 
-// One entry of the radix sort: the key and the row it came from (packed: 12 bytes moved per
-// entry and pass when Idx is uint32).
+// The weight back from its key (NaN for the key of a NaN; -0.0 comes back as 0.0).
+inline double weight_of_key(std::uint64_t k, bool negate) {
+  const std::uint64_t u = (k >> 63) ? (k & ~(std::uint64_t(1) << 63)) : ~k;
+  double x;
+  std::memcpy(&x, &u, sizeof x);
+  return negate ? -x : x;
+}
+
+// Records of the radix sort (packed: 12 bytes moved per entry and pass for a row, 16 for a
+// link of int32 ends): the key, and what travels with it.
 #pragma pack(push, 1)
 template <class Idx>
 struct KeyRow {
   std::uint64_t key;
   Idx row;
+};
+template <class L>
+struct KeyLink {
+  std::uint64_t key;
+  L a, b;
 };
 #pragma pack(pop)
 
@@ -207,38 +220,40 @@ void for_chunks(int chunks, const F& body) {
 #endif
 }
 
-// The stable argsort of w (ascending, or of -w when descending): order[] receives exactly
-// numpy's argsort(w or -w, kind="stable").  A least-significant-digit radix sort, in digits of
+// Contiguous chunks of n entries, one per thread from 2**16 entries up.
+struct Chunks {
+  std::size_t n, step;
+  int count = 1;
+  explicit Chunks(std::size_t n_) : n(n_) {
+#ifdef CGAL_LINKED_WITH_TBB
+    if (n >= (std::size_t(1) << 16)) count = std::max(1, tbb::this_task_arena::max_concurrency());
+#endif
+    step = (n + std::size_t(count) - 1) / std::size_t(count);
+  }
+  std::size_t lo(int c) const { return std::min(n, std::size_t(c) * step); }
+  std::size_t hi(int c) const { return std::min(n, std::size_t(c + 1) * step); }
+};
+
+// Sort the records a[0..n) stably by key.  A least-significant-digit radix sort, in digits of
 // 11, 11 and 10 bits, of the 32 key bits from the highest bit where the keys differ down (bits
 // above it are the same in every key), over contiguous chunks (one per thread: a chunk's
 // histogram gives its entries their places behind those of the chunks before it, so the sort
 // stays stable); then the runs that share those 32 bits (a few entries each, for weights) are
-// sorted by the whole key and their input row.  A digit that every key shares costs no pass.
-// (Measured at 1.34e7 random weights, one thread, loaded machine: this 0.94 s; all 64 bits in
-// 8-bit digits 1.1-1.4 s, in 11-bit 1.6 s, in 16-bit 1.7 s; one 16-bit MSD pass then std::sort
-// per bucket 2.0 s; numpy's quicksort argsort 1.8-3 s in the same conditions.)
-template <class Idx>
-void argsort_weights(const double* w, std::int64_t m, bool descending, std::int64_t* order) {
-  const std::size_t n = std::size_t(m);
-  int chunks = 1;
-#ifdef CGAL_LINKED_WITH_TBB
-  if (n >= (std::size_t(1) << 16)) chunks = std::max(1, tbb::this_task_arena::max_concurrency());
-#endif
-  const std::size_t step = (n + std::size_t(chunks) - 1) / std::size_t(chunks);
-  auto lo = [&](int c) { return std::min(n, std::size_t(c) * step); };
-  auto hi = [&](int c) { return std::min(n, std::size_t(c + 1) * step); };
-  // malloc'ed, not value-initialised: a fresh page costs as much as a pass here.
-  Buf<KeyRow<Idx>> a(n, 0), b;
+// sorted stably by the whole key.  A digit that every key shares costs no pass.  (Measured on
+// 1.34e7 random weights, one thread, loaded machine: 0.94 s; all 64 bits in 8-bit digits
+// 1.1-1.4 s, in 11-bit 1.6 s, in 16-bit 1.7 s; one 16-bit MSD pass then std::sort per bucket
+// 2.0 s; numpy's quicksort argsort 1.8-3 s in the same conditions.)
+template <class R>
+void radix_sort_records(Buf<R>& a, const Chunks& ch) {
+  const std::size_t n = ch.n;
+  const int chunks = ch.count;
   std::vector<std::uint64_t> kmin(std::size_t(chunks), ~std::uint64_t(0)),
       kmax(std::size_t(chunks), 0);
   for_chunks(chunks, [&](int c) {
     std::uint64_t mn = ~std::uint64_t(0), mx = 0;
-    for (std::size_t i = lo(c); i < hi(c); ++i) {
-      const std::uint64_t k = weight_key(w[i], descending);
-      a[i].key = k;
-      a[i].row = Idx(i);
-      mn = std::min(mn, k);
-      mx = std::max(mx, k);
+    for (std::size_t i = ch.lo(c); i < ch.hi(c); ++i) {
+      mn = std::min(mn, a[i].key);
+      mx = std::max(mx, a[i].key);
     }
     kmin[std::size_t(c)] = mn;
     kmax[std::size_t(c)] = mx;
@@ -251,13 +266,14 @@ void argsort_weights(const double* w, std::int64_t m, bool descending, std::int6
   constexpr int kWidth[3] = {11, 11, 10};
   constexpr std::size_t kMaxBuckets = std::size_t(1) << 11;
   std::vector<std::size_t> count(std::size_t(chunks) * kMaxBuckets), place(count.size());
+  Buf<R> b;
   for (int p = 0, bit = shift; p < 3; bit += kWidth[p], ++p) {
     const std::size_t buckets = std::size_t(1) << kWidth[p];
     const std::uint64_t mask = buckets - 1;
     for_chunks(chunks, [&](int c) {
       std::size_t* h = count.data() + std::size_t(c) * kMaxBuckets;
       std::fill(h, h + buckets, std::size_t(0));
-      for (std::size_t i = lo(c); i < hi(c); ++i) ++h[(a[i].key >> bit) & mask];
+      for (std::size_t i = ch.lo(c); i < ch.hi(c); ++i) ++h[(a[i].key >> bit) & mask];
     });
     std::size_t sum = 0;  // bucket d of chunk c starts after bucket d of the chunks before c
     bool shared = false;
@@ -270,27 +286,75 @@ void argsort_weights(const double* w, std::int64_t m, bool descending, std::int6
       shared = shared || sum - first == n;
     }
     if (shared) continue;
-    if (!b.data()) b = Buf<KeyRow<Idx>>(n, 0);
+    // malloc'ed, not value-initialised: a fresh page costs as much as a pass here.
+    if (!b.data()) b = Buf<R>(n, 0);
     for_chunks(chunks, [&](int c) {
       std::size_t* at = place.data() + std::size_t(c) * kMaxBuckets;
-      for (std::size_t i = lo(c); i < hi(c); ++i) b[at[(a[i].key >> bit) & mask]++] = a[i];
+      for (std::size_t i = ch.lo(c); i < ch.hi(c); ++i) b[at[(a[i].key >> bit) & mask]++] = a[i];
     });
     std::swap(a, b);
   }
-  if (shift > 0) {  // runs that share the 32 sorted bits: by the whole key, then the row
-    auto before = [](const KeyRow<Idx>& x, const KeyRow<Idx>& y) {
-      return x.key < y.key || (x.key == y.key && x.row < y.row);
-    };
+  if (shift > 0) {  // runs that share the 32 sorted bits, in input order: by the whole key
+    auto before = [](const R& x, const R& y) { return x.key < y.key; };
     for (std::size_t i = 0; i < n;) {
       const std::uint64_t run = a[i].key >> shift;
       std::size_t j = i + 1;
       while (j < n && (a[j].key >> shift) == run) ++j;
-      if (j - i > 1) std::sort(a.data() + i, a.data() + j, before);
+      if (j - i > 1) std::stable_sort(a.data() + i, a.data() + j, before);
       i = j;
     }
   }
-  for_chunks(chunks, [&](int c) {
-    for (std::size_t i = lo(c); i < hi(c); ++i) order[i] = std::int64_t(a[i].row);
+}
+
+// The stable argsort of w (ascending, or of -w when descending): order[] receives exactly
+// numpy's argsort(w or -w, kind="stable").  Idx: the type of the rows carried (uint32 below
+// 2**32 entries).
+template <class Idx>
+void argsort_weights(const double* w, std::int64_t m, bool descending, std::int64_t* order) {
+  const Chunks ch{std::size_t(m)};
+  Buf<KeyRow<Idx>> a(ch.n, 0);
+  for_chunks(ch.count, [&](int c) {
+    for (std::size_t i = ch.lo(c); i < ch.hi(c); ++i) {
+      a[i].key = weight_key(w[i], descending);
+      a[i].row = Idx(i);
+    }
   });
+  radix_sort_records(a, ch);
+  for_chunks(ch.count, [&](int c) {
+    for (std::size_t i = ch.lo(c); i < ch.hi(c); ++i) order[i] = std::int64_t(a[i].row);
+  });
+}
+
+// Kruskal's minimum (or, descending, maximum) spanning forest of the links
+// ends[2 i] -- ends[2 i + 1] with weights w[i], an end of -1 standing for node n - 1 (parallel
+// links allowed: only the first in weight order can join two components).  The links are
+// sorted with their ends (radix_sort_records: the union-find then reads them in memory order),
+// taken in the order of numpy's stable argsort of w (or -w), and the forest's links written to
+// fw, fa, fb (room for n - 1) in the order taken; returns their number.
+template <class I, class L>
+std::int64_t weighted_forest(std::int64_t n, const I* ends, const double* w, std::int64_t m,
+                             bool descending, L* parent, double* fw, L* fa, L* fb) {
+  const Chunks ch{std::size_t(m)};
+  Buf<KeyLink<L>> a(ch.n, 0);
+  for_chunks(ch.count, [&](int c) {
+    for (std::size_t i = ch.lo(c); i < ch.hi(c); ++i) {
+      std::int64_t x = std::int64_t(ends[2 * i]), y = std::int64_t(ends[2 * i + 1]);
+      if (x == -1) x = n - 1;
+      if (y == -1) y = n - 1;
+      check_link(std::int64_t(i), x, y, n);
+      a[i] = KeyLink<L>{weight_key(w[i], descending), L(x), L(y)};
+    }
+  });
+  radix_sort_records(a, ch);
+  const DisjointSets<L> sets(parent, n);
+  std::int64_t k = 0;
+  for (std::size_t s = 0; s < ch.n && k + 1 < n; ++s) {
+    if (!sets.unite(a[s].a, a[s].b)) continue;
+    fw[k] = weight_of_key(a[s].key, descending);
+    fa[k] = a[s].a;
+    fb[k] = a[s].b;
+    ++k;
+  }
+  return k;
 }
 }  // namespace as3d
