@@ -13,6 +13,7 @@ the title says how many faces were drawn, so a 1e6-triangle mesh takes seconds, 
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 from typing import TYPE_CHECKING, Any
@@ -185,6 +186,15 @@ def render_pyvista(mesh: TriangleMesh, *, elev: float = 30, azim: float = -60,
     """
     pv = require("pyvista", extra="pyvista")
     poly = to_pyvista(mesh, color_by="component")
+    # VTK logs "bad X server connection" to stderr without a display, then renders offscreen
+    # anyway (EGL/OSMesa): noise a user cannot act on, so VTK's log is off while we render.
+    quiet = pv.vtk_verbosity("off") if hasattr(pv, "vtk_verbosity") else contextlib.nullcontext()
+    with quiet:
+        return _render(pv, mesh, poly, elev, azim, window_size)
+
+
+def _render(pv: Any, mesh: TriangleMesh, poly: Any, elev: float, azim: float,
+            window_size: tuple[int, int]) -> NDArray[np.uint8]:
     plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
     try:
         plotter.set_background("white")
