@@ -229,6 +229,41 @@ def weighted_forest(n_nodes: int, ends: Annotated[NDArray[numpy.int64], dict(sha
 @overload
 def weighted_forest(n_nodes: int, ends: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> tuple: ...
 
+@overload
+def solid_forest(n_cells: int, tt: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], floor: float) -> tuple:
+    """
+    The solid graph of the cells: the cells ``tt[i, 0]`` and
+    ``tt[i, 1]`` of every triangle ((F, 2), C-contiguous, int32 or int64; -1 on the hull: no link)
+    linked with weight ``max(rho[a], rho[b])``. The links up to ``floor`` are contracted, then a
+    minimum spanning forest (Kruskal) of the rest. Returns ``(count, weights)``: the components
+    after the contraction (every cell a node) and the forest's weights, ascending (float64).
+    Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        A cell outside [0, n_cells), len(rho) != n_cells, n_cells < 1 or >= 2**31 - 1.
+    """
+
+@overload
+def solid_forest(n_cells: int, tt: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], floor: float) -> tuple: ...
+
+@overload
+def min_per_node(n_nodes: int, cells: Annotated[NDArray[numpy.int64], dict(shape=(None, None), order='C', device='cpu', writable=False)], values: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.float64]:
+    """
+    Per node, the smallest ``values[r]`` over the rows ``cells[r, :]``
+    ((rows, k), C-contiguous, int32 or int64) that hold it; inf for a node in no row (float64,
+    (n_nodes,)). Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        A node outside [0, n_nodes), mismatched lengths.
+    """
+
+@overload
+def min_per_node(n_nodes: int, cells: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], values: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.float64]: ...
+
 def argsort_weights(w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> NDArray[numpy.int64]:
     """
     The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or

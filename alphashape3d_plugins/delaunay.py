@@ -175,9 +175,7 @@ def label_complex(n_nodes: int, ends: NDArray[np.integer], rho: NDArray[np.float
     k = _kernel_graph()
     if k is None or not hasattr(k, "label_complex") or not 0 < n_nodes < 2**31 - 1:
         return None
-    if ends.dtype not in (np.int32, np.int64):
-        ends = ends.astype(np.int64)
-    count, lab, _ = k.label_complex(int(n_nodes), np.ascontiguousarray(ends),
+    count, lab, _ = k.label_complex(int(n_nodes), _index_table(ends),
                                     np.ascontiguousarray(rho, dtype=np.float64),
                                     np.ascontiguousarray(mu, dtype=np.float64),
                                     np.ascontiguousarray(attached, dtype=np.bool_),
@@ -209,12 +207,46 @@ def weighted_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float
     k = _kernel_graph()
     if k is None or not hasattr(k, "weighted_forest") or not 0 < n_nodes < 2**31 - 1:
         return None
-    if ends.dtype not in (np.int32, np.int64):
-        ends = ends.astype(np.int64)
-    fw, fa, fb = k.weighted_forest(int(n_nodes), np.ascontiguousarray(ends),
+    fw, fa, fb = k.weighted_forest(int(n_nodes), _index_table(ends),
                                    np.ascontiguousarray(w, dtype=np.float64),
                                    descending=descending)
     return fw, fa, fb
+
+def _index_table(t: NDArray[np.integer]) -> NDArray[np.integer]:
+    """An index table as the kernel takes it: int32 or int64, C-contiguous (no copy when it
+    is)."""
+    if t.dtype not in (np.int32, np.int64):
+        t = t.astype(np.int64)
+    return np.ascontiguousarray(t)
+
+
+def solid_forest(n_cells: int, tt: NDArray[np.integer], rho: NDArray[np.float64], floor: float
+                 ) -> tuple[int, NDArray[np.float64]] | None:
+    """The cells linked through their inner triangles (``tt``: a triangle's two cells, -1 on
+    the hull), a link weighted ``max(rho_a, rho_b)``: the links up to ``floor`` contracted,
+    then Kruskal on the rest. ``(components after the contraction, the forest's weights
+    ascending)`` by the kernel in one pass over the table, or None without it (the caller then
+    masks, contracts and sorts in numpy)."""
+    k = _kernel_graph()
+    if k is None or not hasattr(k, "solid_forest") or not 0 < n_cells < 2**31 - 1:
+        return None
+    count, weights = k.solid_forest(int(n_cells), _index_table(tt),
+                                    np.ascontiguousarray(rho, dtype=np.float64), float(floor))
+    return int(count), weights
+
+
+def min_per_node(n_nodes: int, cells: NDArray[np.integer], values: NDArray[np.float64]
+                 ) -> NDArray[np.float64]:
+    """Per node, the smallest ``values[r]`` over the rows ``cells[r, :]`` that hold it (inf for
+    a node in no row): the kernel's one pass, else ``np.minimum.at`` per column."""
+    k = _kernel_graph()
+    if k is not None and hasattr(k, "min_per_node"):
+        return np.asarray(k.min_per_node(int(n_nodes), _index_table(cells),
+                                         np.ascontiguousarray(values, dtype=np.float64)))
+    out = np.full(n_nodes, np.inf)
+    for col in range(cells.shape[1]):
+        np.minimum.at(out, cells[:, col], values)
+    return out
 
 def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
                ) -> NDArray[np.int64]:

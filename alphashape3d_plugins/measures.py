@@ -46,6 +46,8 @@ from .delaunay import (
     kruskal_forest,
     label_complex,
     label_components,
+    min_per_node,
+    solid_forest,
     weighted_forest,
 )
 from .tables import State, classify_tetrahedra
@@ -147,11 +149,7 @@ def solid_entry_alpha(spec: AlphaSpectrum) -> NDArray[np.float64]:
     """Per unique point, the smallest circumradius of its cells: the point is a vertex of a
     tetrahedron of the shape for alpha above it (inf for points in no cell), shape (m,)."""
     def make() -> NDArray[np.float64]:
-        entry = np.full(_n_unique(spec), np.inf)
-        tets = _unique_tets(spec)
-        for k in range(4):
-            np.minimum.at(entry, tets[:, k], spec.tetrahedra.rho)
-        return entry
+        return min_per_node(_n_unique(spec), _unique_tets(spec), spec.tetrahedra.rho)
     return _cache(spec, "solid_entry_alpha", make)
 
 
@@ -569,13 +567,17 @@ def _solid_above(spec: AlphaSpectrum, floor: float
     """
     rho = spec.tetrahedra.rho
     tt = spec.triangles.tetrahedra
+    n_tet = len(rho)
+    n_cells = int(np.count_nonzero(rho <= floor))
+    got = solid_forest(n_tet, tt, rho, floor)
+    if got is not None:  # the kernel: one pass over the table, no masked copies
+        count, forest = got
+        return n_cells, count - (n_tet - n_cells), forest
     inner = tt[:, 1] >= 0
     a, b = tt[inner, 0], tt[inner, 1]
     w = np.maximum(rho[a], rho[b])
     early = w <= floor
-    n_tet = len(rho)
     count, lab = _connected(n_tet, a[early], b[early])
-    n_cells = int(np.count_nonzero(rho <= floor))
     base = count - (n_tet - n_cells)  # cells with rho > floor are nodes of their own
     late = ~early
     la, lb, wl = lab[a[late]], lab[b[late]], w[late]

@@ -248,6 +248,39 @@ def test_weighted_forest_is_kruskal(seed: int, descending: bool, dtype: type) ->
     with pytest.raises(ValueError):
         delaunay.weighted_forest(n, np.array([[0, n]], dtype=dtype), np.ones(1))
 
+
+@pytest.mark.skipif(delaunay._kernel_graph() is None
+                    or not hasattr(delaunay._kernel_graph(), "solid_forest"),
+                    reason="kernel without solid_forest")
+@pytest.mark.parametrize("cloud", ["blobs", "grid"])
+def test_solid_forest_and_min_per_node_are_numpy(monkeypatch: pytest.MonkeyPatch,
+                                                  cloud: str) -> None:
+    """optimal_alpha's two kernel passes (the contracted solid forest, the smallest radius
+    per vertex) = their numpy fallbacks, on real tables at several floors (none, some and all
+    links contracted) and for several component counts."""
+    new, _, _ = _pair(cloud, "cgal")
+    rho, tt = new.tetrahedra.rho, new.triangles.tetrahedra
+    tets = new.tetrahedra.vertices
+    n = int(tets.max()) + 1
+    got_min = delaunay.min_per_node(n, tets, rho)
+    floors = [float(rho.min()) / 2, float(np.median(rho)), float(rho.max()) * 2]
+    got = [measures._solid_above(new, f) for f in floors]
+    got_opt = [measures.optimal_alpha(new, k) for k in (1, 2, 5)]
+    with pytest.raises(ValueError):
+        delaunay.solid_forest(3, np.array([[0, 5]]), np.zeros(3), 0.0)
+    with pytest.raises(ValueError):
+        delaunay.min_per_node(3, np.array([[0, 3]]), np.array([1.5]))
+    monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
+    np.testing.assert_array_equal(got_min, delaunay.min_per_node(n, tets, rho))
+    for f, g in zip(floors, got, strict=True):
+        want = measures._solid_above(new, f)
+        assert g[:2] == want[:2]
+        np.testing.assert_array_equal(g[2], want[2])
+    new.__dict__.pop("_measure_cache", None)
+    assert got_opt == [measures.optimal_alpha(new, k) for k in (1, 2, 5)]
+    assert delaunay.min_per_node(3, np.array([[0, 2]]), np.array([1.5]))[1] == np.inf
+    assert tt.shape[1] == 2
+
 def test_edge_order_is_stable_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
     rng = np.random.default_rng(13)
     faces = rng.integers(0, 60, (2000, 3))

@@ -509,6 +509,45 @@ nb::tuple weighted_forest_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn w, b
 }
 
 template <class I>
+nb::tuple solid_forest_py(std::int64_t n_cells, EndsIn<I> tt, ColumnIn rho, double floor) {
+  if (n_cells < 1) throw std::invalid_argument("n_cells must be >= 1");
+  if (n_cells >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("n_cells must be below 2**31 - 1");
+  if (std::int64_t(rho.shape(0)) != n_cells)
+    throw std::invalid_argument("rho must have one value per cell");
+  const std::int64_t m = std::int64_t(tt.shape(0));
+  Buf<std::int32_t> parent(std::size_t(n_cells), 0);
+  std::vector<double> forest;
+  std::int64_t count;
+  {
+    nb::gil_scoped_release release;
+    count = as3d::solid_forest<I, std::int32_t>(n_cells, tt.data(), rho.data(), m, floor,
+                                                parent.data(), forest);
+  }
+  Buf<double> out(forest.size(), 0);
+  std::copy(forest.begin(), forest.end(), out.data());
+  return nb::make_tuple(count, to_numpy(out));
+}
+
+template <class I>
+using CellsIn = nb::ndarray<const I, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+
+template <class I>
+NpArray<double> min_per_node_py(std::int64_t n_nodes, CellsIn<I> cells, ColumnIn values) {
+  if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
+  const std::int64_t rows = std::int64_t(cells.shape(0));
+  if (std::int64_t(values.shape(0)) != rows)
+    throw std::invalid_argument("cells and values: different lengths");
+  Buf<double> out(std::size_t(n_nodes), 0);
+  {
+    nb::gil_scoped_release release;
+    as3d::min_per_node<I>(n_nodes, cells.data(), rows, int(cells.shape(1)), values.data(),
+                          out.data());
+  }
+  return to_numpy(out);
+}
+
+template <class I>
 NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b,
                                  LinksIn<std::int64_t> order) {
   if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
@@ -639,6 +678,34 @@ ValueError
         nb::kw_only(), "descending"_a = false, doc_wforest);
   m.def("weighted_forest", &weighted_forest_py<std::int32_t>, "n_nodes"_a, "ends"_a, "w"_a,
         nb::kw_only(), "descending"_a = false);
+  const char* doc_solid = R"doc(The solid graph of the cells: the cells ``tt[i, 0]`` and
+``tt[i, 1]`` of every triangle ((F, 2), C-contiguous, int32 or int64; -1 on the hull: no link)
+linked with weight ``max(rho[a], rho[b])``. The links up to ``floor`` are contracted, then a
+minimum spanning forest (Kruskal) of the rest. Returns ``(count, weights)``: the components
+after the contraction (every cell a node) and the forest's weights, ascending (float64).
+Releases the GIL.
+
+Raises
+------
+ValueError
+    A cell outside [0, n_cells), len(rho) != n_cells, n_cells < 1 or >= 2**31 - 1.
+)doc";
+  m.def("solid_forest", &solid_forest_py<std::int64_t>, "n_cells"_a, "tt"_a, "rho"_a, "floor"_a,
+        doc_solid);
+  m.def("solid_forest", &solid_forest_py<std::int32_t>, "n_cells"_a, "tt"_a, "rho"_a,
+        "floor"_a);
+  const char* doc_min = R"doc(Per node, the smallest ``values[r]`` over the rows ``cells[r, :]``
+((rows, k), C-contiguous, int32 or int64) that hold it; inf for a node in no row (float64,
+(n_nodes,)). Releases the GIL.
+
+Raises
+------
+ValueError
+    A node outside [0, n_nodes), mismatched lengths.
+)doc";
+  m.def("min_per_node", &min_per_node_py<std::int64_t>, "n_nodes"_a, "cells"_a, "values"_a,
+        doc_min);
+  m.def("min_per_node", &min_per_node_py<std::int32_t>, "n_nodes"_a, "cells"_a, "values"_a);
   m.def("argsort_weights", &argsort_weights_py, "w"_a, nb::kw_only(), "descending"_a = false,
         R"doc(The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or
 descending when ``descending=True``: exactly numpy's ``argsort(w, kind="stable")`` (or of

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -357,4 +358,62 @@ std::int64_t weighted_forest(std::int64_t n, const I* ends, const double* w, std
   }
   return k;
 }
+
+// The solid graph: cells linked through their inner triangles (tt[2 i], tt[2 i + 1], the second
+// -1 on the hull: no link), a link weighted max(rho_a, rho_b) (both cells in the shape).  The
+// links up to floor are contracted first (one union-find pass, no sort); the later ones are
+// sorted with their ends and Kruskal continues on the same sets.  Returns the number of
+// components after the contraction (every cell a node); forest[] receives the weights of the
+// links Kruskal took, ascending (a minimum spanning forest of the contracted graph).
+template <class I, class L>
+std::int64_t solid_forest(std::int64_t n, const I* tt, const double* rho, std::int64_t m,
+                          double floor, L* parent, std::vector<double>& forest) {
+  const DisjointSets<L> sets(parent, n);
+  std::int64_t late = 0;
+  for (std::int64_t i = 0; i < m; ++i) {
+    const std::int64_t x = std::int64_t(tt[2 * i]), y = std::int64_t(tt[2 * i + 1]);
+    if (y == -1) continue;
+    check_link(i, x, y, n);
+    const double w = std::max(rho[x], rho[y]);
+    if (w <= floor)
+      sets.unite(L(x), L(y));
+    else
+      ++late;
+  }
+  std::int64_t count = 0;
+  for (std::int64_t v = 0; v < n; ++v) count += sets.find(L(v)) == L(v);
+  const Chunks ch{std::size_t(late)};
+  Buf<KeyLink<L>> a(ch.n, 0);
+  std::size_t k = 0;
+  for (std::int64_t i = 0; i < m; ++i) {
+    const std::int64_t x = std::int64_t(tt[2 * i]), y = std::int64_t(tt[2 * i + 1]);
+    if (y == -1) continue;
+    const double w = std::max(rho[x], rho[y]);
+    if (w > floor) a[k++] = KeyLink<L>{weight_key(w, false), L(x), L(y)};
+  }
+  radix_sort_records(a, ch);
+  forest.clear();
+  for (std::size_t s = 0; s < ch.n; ++s)
+    if (sets.unite(a[s].a, a[s].b)) forest.push_back(weight_of_key(a[s].key, false));
+  return count;
+}
+
+// Per node, the smallest value of the rows (of `cols` nodes each) that hold it: out[v] =
+// min(values[r] for the rows r with v among cells[r, :]), inf for a node in no row.
+template <class I>
+void min_per_node(std::int64_t n, const I* cells, std::int64_t rows, int cols,
+                  const double* values, double* out) {
+  for (std::int64_t v = 0; v < n; ++v) out[v] = std::numeric_limits<double>::infinity();
+  for (std::int64_t r = 0; r < rows; ++r) {
+    const double x = values[r];
+    for (int c = 0; c < cols; ++c) {
+      const std::int64_t v = std::int64_t(cells[r * cols + c]);
+      if (v < 0 || v >= n)
+        throw std::invalid_argument("row " + std::to_string(r) + " has a node outside [0, " +
+                                    std::to_string(n) + ")");
+      if (x < out[v]) out[v] = x;
+    }
+  }
+}
+
 }  // namespace as3d
