@@ -20,9 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .backends import is_exact
-from .manifold import split_nonmanifold
+from .manifold import _kernel_repair, split_nonmanifold
 from .mesh import TriangleMesh
-from .orient import orient_sheets, outward_flip
+from .orient import cell_parity, orient_sheets, outward_flip
 from .tables import INTERIOR, REGULAR, SINGULAR
 
 if TYPE_CHECKING:
@@ -117,6 +117,28 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     return faces, cell
 
 
+def _outward_rows_kernel(rows: NDArray[np.int64], tri_vertices: NDArray[np.integer],
+                         tri_tetra: NDArray[np.integer], tri_opposite: NDArray[np.integer],
+                         cells: NDArray[np.integer], solid: NDArray[np.bool_]
+                         ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]] | None:
+    """The triangles ``rows`` of the spectrum's tables as :func:`boundary_faces` makes them
+    before the flat-cell pass (turned out of their solid cell by the cell's vertex order), and
+    their solid cell and its opposite vertex, in one kernel pass (no gathers of the rows); None
+    without the kernel or on tables of mixed index dtypes (then :func:`boundary_faces`)."""
+    kernel = _kernel_repair()
+    tables = (tri_vertices, tri_tetra, tri_opposite, cells)
+    if kernel is None or not hasattr(kernel, "outward_faces") or len(
+            {t.dtype for t in tables}) != 1 or tables[0].dtype not in (np.int32, np.int64):
+        return None
+    try:
+        faces, cell, opp = kernel.outward_faces(
+            np.ascontiguousarray(rows, dtype=np.int64),
+            *(np.ascontiguousarray(t) for t in tables), np.ascontiguousarray(solid, dtype=bool))
+    except ValueError:
+        return None
+    return np.asarray(faces), np.asarray(cell), np.asarray(opp)
+
+
 def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: bool = True
                   ) -> TriangleMesh:
     """The shape's boundary as a :class:`TriangleMesh` (see ``AlphaShape.mesh``).
@@ -130,9 +152,18 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
     state = shape.triangles.state
     rows = np.flatnonzero(state == REGULAR)
     solid = shape.tetrahedra.state == INTERIOR
-    faces, cell = boundary_faces(tri.vertices[rows], tri.tetrahedra[rows], tri.opposite[rows],
-                                 tet.vertices, tet.neighbors, solid, spec.points, tet.rho,
-                                 exact=is_exact(getattr(spec, "backend", "")))
+    exact = is_exact(getattr(spec, "backend", ""))
+    found = _outward_rows_kernel(rows, tri.vertices, tri.tetrahedra, tri.opposite, tet.vertices,
+                                 solid)
+    if found is None:
+        faces, cell = boundary_faces(tri.vertices[rows], tri.tetrahedra[rows],
+                                     tri.opposite[rows], tet.vertices, tet.neighbors, solid,
+                                     spec.points, tet.rho, exact=exact)
+    else:
+        faces, cell, opp = found
+        if not exact:  # flat cells: the turn is (into the cell) ^ parity, as outward_flip
+            turn = cell_parity(tet.vertices, tet.neighbors, spec.points, cell, tet.rho)
+            faces[turn] = faces[turn][:, [0, 2, 1]]
     cls = np.full(len(rows), REGULAR, dtype=np.uint8)
     coords = spec.points
     if manifold and len(faces):

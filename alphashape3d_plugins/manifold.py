@@ -29,6 +29,8 @@ H. Edelsbrunner and E. P. Mücke, Three-dimensional alpha shapes, ACM Trans. Gra
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +44,24 @@ log = logging.getLogger(__name__)
 
 #: Safety bound on the number of cells around one edge (a walk of more steps is a broken table).
 MAX_CYCLE = 1 << 16
+
+
+def _kernel_repair() -> Any:
+    """The compiled kernel if it has the repair passes (``manifold_pairs``; an older build may
+    not), else None: then the numpy code below runs (the oracle the kernel is tested against,
+    tests/test_mesh.py)."""
+    from .backends.cgal import load_kernel  # on use: backends imports delaunay
+
+    mod = load_kernel()
+    return mod if mod is not None and hasattr(mod, "manifold_pairs") else None
+
+
+def _same_index_dtype(*arrays: NDArray[np.integer]) -> tuple[NDArray[np.integer], ...]:
+    """The arrays as one index dtype the kernel takes: int32 when all are (no copy), else
+    int64; C-contiguous (no copy when they are)."""
+    if all(a.dtype == np.int32 for a in arrays):
+        return tuple(np.ascontiguousarray(a) for a in arrays)
+    return tuple(np.ascontiguousarray(a, dtype=np.int64) for a in arrays)
 
 
 def _local(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -417,6 +437,72 @@ def _edges(faces: NDArray[np.int64], n_vertices: int
     order, start, count, _, _ = half_edges(faces, n_vertices)
     return order, start, count
 
+def _pairs_numpy(fc: _Faces, faces: NDArray[np.int64], n_vertices: int
+                 ) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                            tuple[NDArray[np.int64], NDArray[np.int64]], int]:
+    """The pairing before the rounds, in numpy: ``(twin, lab, groups, lost)`` (see
+    :func:`split_nonmanifold`; the kernel's ``manifold_pairs`` computes the same)."""
+    order, start, count = _edges(faces, n_vertices)
+    twin = np.arange(3 * len(faces), dtype=np.int64)
+    # Edges of two faces: the two half-edges pair (the one cycle has one solid wedge).
+    two = start[count == 2]
+    twin[order[two]], twin[order[two + 1]] = order[two + 1], order[two]
+    # Edges of 2k > 2 faces: walk each solid wedge once, from its half-edge with src < dst.
+    many = count > 2
+    gid = np.repeat(np.arange(len(count)), count)
+    sel = many[gid]
+    groups = (order[sel], gid[sel])
+    hs = groups[0]
+    hf, hk = np.divmod(hs, 3)
+    fwd = hs[faces[hf, hk] < faces[hf, (hk + 1) % 3]]
+    part = _solid(fc, fwd)
+    ok = part >= 0
+    twin[fwd[ok]] = part[ok]
+    twin[part[ok]] = fwd[ok]
+    lost = np.count_nonzero(twin[twin] != np.arange(len(twin))) + np.count_nonzero(
+        (count != 2) & ~many) + np.count_nonzero(~ok)
+    return twin, fan_labels(faces, twin), groups, int(lost)
+
+
+def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.integer],
+                  cells: NDArray[np.integer], neighbors: NDArray[np.integer],
+                  solid: NDArray[np.bool_]
+                  ) -> tuple[NDArray[np.int64], NDArray[np.int64] | None,
+                             tuple[NDArray[np.int64], NDArray[np.int64]], int] | None:
+    """:func:`_pairs_numpy` by the kernel's one pass (``lab`` None when the fans are not a
+    permutation: the caller runs :func:`fan_labels`); None without the kernel or when it
+    refuses the tables (an index out of range: the numpy code then runs, as before)."""
+    if kernel is None:
+        return None
+    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
+    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    try:
+        twin, lab, gh, gid, lost = kernel.manifold_pairs(fs, fcell, cs, nb,
+                                                         np.ascontiguousarray(solid, dtype=bool))
+    except ValueError:
+        return None
+    return (np.asarray(twin), None if lab is None else np.asarray(lab),
+            (np.asarray(gh), np.asarray(gid)), int(lost))
+
+
+def _empty_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.integer],
+                  cells: NDArray[np.integer], neighbors: NDArray[np.integer],
+                  solid: NDArray[np.bool_]) -> Callable[[NDArray[np.int64]], NDArray[np.int64]]:
+    """:func:`empty_twins` of half-edges by the kernel (numpy's when it refuses the tables)."""
+    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
+    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    sol = np.ascontiguousarray(solid, dtype=bool)
+
+    def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
+        try:
+            return np.asarray(kernel.manifold_empty_twins(
+                fs, fcell, cs, nb, sol, np.ascontiguousarray(h, dtype=np.int64)))
+        except ValueError:
+            fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
+            return empty_twins(fc, h)
+    return empty
+
+
 
 def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
                       cells: NDArray[np.int64], neighbors: NDArray[np.int64],
@@ -446,30 +532,22 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     faces = np.ascontiguousarray(faces, dtype=np.int64)
     if not len(faces):
         return faces.reshape(0, 3), np.zeros(0, dtype=np.int64)
-    fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
     n_vertices = int(faces.max()) + 1
-    order, start, count = _edges(faces, n_vertices)
-    twin = np.arange(3 * len(faces), dtype=np.int64)
-    # Edges of two faces: the two half-edges pair (the one cycle has one solid wedge).
-    two = start[count == 2]
-    twin[order[two]], twin[order[two + 1]] = order[two + 1], order[two]
-    # Edges of 2k > 2 faces: walk each solid wedge once, from its half-edge with src < dst.
-    many = count > 2
-    gid = np.repeat(np.arange(len(count)), count)
-    sel = many[gid]
-    groups = (order[sel], gid[sel])
-    hs = groups[0]
-    hf, hk = np.divmod(hs, 3)
-    fwd = hs[faces[hf, hk] < faces[hf, (hk + 1) % 3]]
-    part = _solid(fc, fwd)
-    ok = part >= 0
-    twin[fwd[ok]] = part[ok]
-    twin[part[ok]] = fwd[ok]
-    lost = np.count_nonzero(twin[twin] != np.arange(len(twin))) + np.count_nonzero(
-        (count != 2) & ~many) + np.count_nonzero(~ok)
+    kernel = _kernel_repair()
+    paired = _pairs_kernel(kernel, faces, face_cell, cells, neighbors, solid)
+    if paired is None:
+        fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
+        twin, lab, groups, lost = _pairs_numpy(fc, faces, n_vertices)
+
+        def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
+            return empty_twins(fc, h)
+    else:
+        twin, lab, groups, lost = paired
+        empty = _empty_kernel(kernel, faces, face_cell, cells, neighbors, solid)
     if lost:  # cannot happen for a consistent table; never let it crash the mesh
         log.warning("%d half-edges found no consistent partner around their edge", lost)
-    lab = fan_labels(faces, twin)
+    if lab is None:
+        lab = fan_labels(faces, twin)
     solid_pair = twin.copy()
     n_groups = int(groups[1].max()) + 1 if len(groups[1]) else 0
     choice = np.zeros(n_groups, dtype=np.int64)
@@ -491,7 +569,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             seen = np.union1d(seen, bad)
             sel = np.isin(groups[1], seen)
             hs, gs = groups[0][sel], groups[1][sel]
-            cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty_twins(fc, hs)))
+            cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty(hs)))
             cyc_gs = gs
             # What the rounds touch lies at the vertices of ``seen``: its corners (grouped by
             # vertex, to pick those of a few vertices) and the edges near them are passes over
@@ -533,6 +611,12 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         log.warning("%d edges keep more than two faces after the repair", len(left))
     lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
     # Number the copies: by input vertex, then by first corner.
+    if kernel is not None:
+        try:
+            new_faces, vertex = kernel.manifold_number_copies(faces, lab)
+            return np.asarray(new_faces), np.asarray(vertex)
+        except ValueError:
+            pass  # labels that are not orbit roots (cannot happen): numpy's numbering
     roots = np.flatnonzero(lab == np.arange(len(lab)))
     vert = faces.ravel()[roots]
     order = np.argsort(vert, kind="stable")

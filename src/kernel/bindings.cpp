@@ -299,6 +299,7 @@ nb::dict version() {
 }  // namespace
 
 void register_graph(nb::module_& m);  // the graph.hpp block at the end
+void register_repair(nb::module_& m);  // the manifold.hpp block at the end
 
 NB_MODULE(_kernel, m) {
   m.doc() =
@@ -426,6 +427,7 @@ ValueError
   m.def("version", &version,
         "dict: CGAL version, whether TBB is used, and the thresholds of parallel=None.");
   register_graph(m);
+  register_repair(m);
 }
 
 // ---- graph.hpp: connected components (label_components) ------------------------------------
@@ -540,3 +542,184 @@ ValueError
   m.def("edge_order", &edge_order_py<std::int32_t>, "n_vertices"_a, "src"_a, "dst"_a);
 }
 // ---- end of the graph.hpp block --------------------------------------------------------------
+
+// ---- manifold.hpp: the manifold repair and the outward faces of a mesh() ---------------------
+// (kept in one block at the end of the file; see manifold.hpp)
+#include <cstring>
+#include <vector>
+
+#include "manifold.hpp"
+
+namespace {
+
+template <class T, std::int64_t... S>
+using In = nb::ndarray<const T, nb::shape<S...>, nb::c_contig, nb::device::cpu>;
+
+NpArray<std::int64_t> vector_to_numpy(const std::vector<std::int64_t>& v) {
+  Buf<std::int64_t> buf(v.size(), 0);
+  if (!v.empty()) std::memcpy(buf.data(), v.data(), v.size() * sizeof(std::int64_t));
+  return to_numpy(buf);
+}
+
+template <class I, class J>
+void check_repair_tables(const In<J, -1, 3>& faces, const In<J, -1>& face_cell,
+                         const In<I, -1, 4>& cells, const In<I, -1, 4>& neighbors,
+                         const In<bool, -1>& solid) {
+  if (face_cell.shape(0) != faces.shape(0))
+    throw std::invalid_argument("faces and face_cell: different lengths");
+  if (neighbors.shape(0) != cells.shape(0) || solid.shape(0) != cells.shape(0))
+    throw std::invalid_argument("cells, neighbors and solid: different lengths");
+}
+
+template <class I, class J>
+nb::tuple manifold_pairs_py(In<J, -1, 3> faces, In<J, -1> face_cell, In<I, -1, 4> cells,
+                            In<I, -1, 4> neighbors, In<bool, -1> solid) {
+  check_repair_tables(faces, face_cell, cells, neighbors, solid);
+  const std::int64_t nf = std::int64_t(faces.shape(0)), nt = std::int64_t(cells.shape(0));
+  Buf<std::int64_t> twin(std::size_t(3 * nf), 0), lab(std::size_t(3 * nf), 0);
+  std::vector<std::int64_t> group_h, group_id;
+  std::int64_t lost = 0;
+  bool have_lab;
+  {
+    nb::gil_scoped_release release;
+    const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
+                                 neighbors.data(), nt, solid.data());
+    have_lab = repair::pair_half_edges(fc, twin.data(), lab.data(), group_h, group_id, lost);
+  }
+  nb::object lab_out = have_lab ? nb::cast(to_numpy(lab)) : nb::none();
+  return nb::make_tuple(to_numpy(twin), lab_out, vector_to_numpy(group_h),
+                        vector_to_numpy(group_id), lost);
+}
+
+template <class I, class J>
+NpArray<std::int64_t> manifold_empty_twins_py(In<J, -1, 3> faces, In<J, -1> face_cell,
+                                              In<I, -1, 4> cells, In<I, -1, 4> neighbors,
+                                              In<bool, -1> solid, In<std::int64_t, -1> h) {
+  check_repair_tables(faces, face_cell, cells, neighbors, solid);
+  const std::int64_t nf = std::int64_t(faces.shape(0)), nt = std::int64_t(cells.shape(0));
+  const std::int64_t m = std::int64_t(h.shape(0));
+  Buf<std::int64_t> out(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    const std::int64_t* hp = h.data();
+    for (std::int64_t i = 0; i < m; ++i)
+      if (hp[i] < 0 || hp[i] >= 3 * nf) repair::out_of_range("h", i);
+    const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
+                                 neighbors.data(), nt, solid.data());
+    for (std::int64_t i = 0; i < m; ++i) out[std::size_t(i)] = fc.empty_twin(hp[i]);
+  }
+  return to_numpy(out);
+}
+
+template <class J>
+nb::tuple manifold_number_copies_py(In<J, -1, 3> faces, In<std::int64_t, -1> lab) {
+  const std::int64_t nf = std::int64_t(faces.shape(0));
+  if (std::int64_t(lab.shape(0)) != 3 * nf)
+    throw std::invalid_argument("lab: expected 3 entries per face");
+  Buf<std::int64_t> new_faces(std::size_t(nf), 3);
+  std::vector<std::int64_t> vertex;
+  {
+    nb::gil_scoped_release release;
+    repair::number_copies(faces.data(), nf, lab.data(), new_faces.data(), vertex);
+  }
+  return nb::make_tuple(to_numpy(new_faces), vector_to_numpy(vertex));
+}
+
+template <class I>
+nb::tuple outward_faces_py(In<std::int64_t, -1> rows, In<I, -1, 3> tri_vertices,
+                           In<I, -1, 2> tri_tetra, In<I, -1, 2> tri_opposite,
+                           In<I, -1, 4> cells, In<bool, -1> solid) {
+  if (tri_tetra.shape(0) != tri_vertices.shape(0) ||
+      tri_opposite.shape(0) != tri_vertices.shape(0))
+    throw std::invalid_argument("tri_vertices, tri_tetra, tri_opposite: different lengths");
+  if (solid.shape(0) != cells.shape(0))
+    throw std::invalid_argument("cells and solid: different lengths");
+  const std::int64_t m = std::int64_t(rows.shape(0));
+  Buf<std::int64_t> faces(std::size_t(m), 3), cell(std::size_t(m), 0), opp(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    repair::outward_faces(rows.data(), m, tri_vertices.data(), tri_tetra.data(),
+                          tri_opposite.data(), std::int64_t(tri_vertices.shape(0)),
+                          cells.data(), std::int64_t(cells.shape(0)), solid.data(),
+                          faces.data(), cell.data(), opp.data());
+  }
+  return nb::make_tuple(to_numpy(faces), to_numpy(cell), to_numpy(opp));
+}
+
+template <class I, class J>
+void def_repair(nb::module_& m, const char* doc_pairs, const char* doc_empty) {
+  if (doc_pairs) {
+    m.def("manifold_pairs", &manifold_pairs_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
+          "neighbors"_a, "solid"_a, doc_pairs);
+    m.def("manifold_empty_twins", &manifold_empty_twins_py<I, J>, "faces"_a, "face_cell"_a,
+          "cells"_a, "neighbors"_a, "solid"_a, "h"_a, doc_empty);
+  } else {
+    m.def("manifold_pairs", &manifold_pairs_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
+          "neighbors"_a, "solid"_a);
+    m.def("manifold_empty_twins", &manifold_empty_twins_py<I, J>, "faces"_a, "face_cell"_a,
+          "cells"_a, "neighbors"_a, "solid"_a, "h"_a);
+  }
+}
+
+}  // namespace
+
+// Registered from the module init above, after register_graph().
+void register_repair(nb::module_& m) {
+  const char* doc_pairs = R"doc(The pairing of manifold.split_nonmanifold before its rounds.
+
+``faces`` (F, 3) outward boundary faces and ``face_cell`` (F,) their solid cells (both int32
+or both int64); ``cells``, ``neighbors`` (T, 4) (both int32 or both int64) and ``solid`` (T,)
+bool; all C-contiguous. Returns ``(twin, lab, group_h, group_id, lost)``: ``twin`` (3 F,)
+int64 the partner of every half-edge ``3 f + k`` (its edge's other half-edge when the edge
+has two faces, else the one across its solid wedge); ``lab`` (3 F,) int64 the smallest corner
+of every corner's fan, or None when "next corner around the vertex" is not a permutation;
+``group_h``, ``group_id`` int64 the half-edges of the edges of more than two faces, grouped by
+edge, and the edge's rank among all edges; ``lost`` the half-edges without a consistent
+partner. The same arrays as the numpy code in manifold.py. Releases the GIL.
+
+Raises
+------
+ValueError
+    Mismatched lengths or an index out of range (the caller then runs the numpy code).
+RuntimeError
+    A walk around an edge that does not close (an inconsistent neighbour table).
+)doc";
+  const char* doc_empty = R"doc(manifold.empty_twins: the partner of each half-edge ``h``
+((m,) int64) across its empty wedge, -1 where none; other arguments as ``manifold_pairs``.
+Releases the GIL.
+)doc";
+  def_repair<std::int64_t, std::int64_t>(m, doc_pairs, doc_empty);
+  def_repair<std::int64_t, std::int32_t>(m, nullptr, nullptr);
+  def_repair<std::int32_t, std::int64_t>(m, nullptr, nullptr);
+  def_repair<std::int32_t, std::int32_t>(m, nullptr, nullptr);
+  m.def("manifold_number_copies", &manifold_number_copies_py<std::int64_t>, "faces"_a, "lab"_a,
+        R"doc(The end of manifold.split_nonmanifold: one new vertex per fan (``lab`` (3 F,)
+int64, every corner's fan root), numbered by input vertex, then by first corner. Returns
+``(new_faces, vertex)``: (F, 3) int64 and (V,) int64, the input vertex of each new vertex.
+Releases the GIL.
+
+Raises
+------
+ValueError
+    ``lab`` of the wrong length or not orbit roots, a negative vertex.
+)doc");
+  m.def("manifold_number_copies", &manifold_number_copies_py<std::int32_t>, "faces"_a, "lab"_a);
+  m.def("outward_faces", &outward_faces_py<std::int64_t>, "rows"_a, "tri_vertices"_a,
+        "tri_tetra"_a, "tri_opposite"_a, "cells"_a, "solid"_a,
+        R"doc(boundary.boundary_faces on an exactly oriented triangulation.
+
+For the triangles ``rows`` ((m,) int64) of the tables ``tri_vertices`` (F, 3),
+``tri_tetra``, ``tri_opposite`` (F, 2) over ``cells`` (T, 4) (one dtype, int32 or int64) with
+``solid`` (T,) bool: ``(faces, face_cell, face_opposite)``, (m, 3), (m,), (m,) int64, the
+triangles turned to face out of their solid cell (read off the cell's vertex order, as
+orient.faces_into), the cell and its vertex opposite the triangle. Releases the GIL.
+
+Raises
+------
+ValueError
+    Mismatched lengths or an index out of range.
+)doc");
+  m.def("outward_faces", &outward_faces_py<std::int32_t>, "rows"_a, "tri_vertices"_a,
+        "tri_tetra"_a, "tri_opposite"_a, "cells"_a, "solid"_a);
+}
+// ---- end of the manifold.hpp block -----------------------------------------------------------

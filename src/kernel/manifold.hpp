@@ -1,0 +1,396 @@
+// manifold.hpp -- the compiled passes of alphashape3d_plugins/manifold.py (the manifold repair
+// of the boundary of a union of tetrahedra) and of the outward orientation of its faces
+// (boundary.py / orient.py with an exact triangulation): one pass over the half-edges and
+// corners each, instead of numpy's gathers and sorts.  Every function computes exactly what
+// the numpy code it replaces computes, on every input the numpy code accepts without an
+// IndexError (the same arithmetic, including on tables that are not consistent: the "0 when
+// absent" column of manifold._local, the sums that give a cell's fourth vertex, the last write
+// winning), so that the numpy code stays the fallback and the oracle.  Indices out of range
+// throw std::invalid_argument (the Python wrappers then run the numpy code).
+//
+// Index arrays: the cell tables (cells, neighbours) of type I, the faces and their cells of
+// type J, each int32 or int64.
+//
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace as3d {
+namespace repair {
+
+// Safety bound on the cells around one edge (manifold.MAX_CYCLE): a walk that needs that many
+// steps raises, as the numpy loop's ``for ... else``.
+constexpr std::int64_t kMaxCycle = std::int64_t(1) << 16;
+
+[[noreturn]] inline void out_of_range(const char* what, std::int64_t i) {
+  throw std::invalid_argument(std::string(what) + " out of range at " + std::to_string(i));
+}
+
+// manifold._local: the column of v in a cell's row, 0 when absent (the numpy formula, which
+// sums the matches of columns 1..3).
+template <class I>
+inline int local_col(const I* row, std::int64_t v) {
+  return int(std::int64_t(row[1]) == v) + 2 * int(std::int64_t(row[2]) == v) +
+         3 * int(std::int64_t(row[3]) == v);
+}
+
+template <class I>
+inline std::int64_t row_sum(const I* row) {
+  return std::int64_t(row[0]) + std::int64_t(row[1]) + std::int64_t(row[2]) +
+         std::int64_t(row[3]);
+}
+
+// Zeroed scratch from calloc (large blocks come as lazily zeroed pages: only the entries
+// written or read cost anything, as numpy's np.empty map).
+template <class T>
+class Zeroed {
+ public:
+  explicit Zeroed(std::size_t n) : p_(static_cast<T*>(std::calloc(n ? n : 1, sizeof(T)))) {
+    if (!p_) throw std::bad_alloc();
+  }
+  Zeroed(const Zeroed&) = delete;
+  Zeroed& operator=(const Zeroed&) = delete;
+  ~Zeroed() { std::free(p_); }
+  T& operator[](std::size_t i) { return p_[i]; }
+  const T& operator[](std::size_t i) const { return p_[i]; }
+
+ private:
+  T* p_;
+};
+
+// manifold._Faces: the boundary faces, their solid cells, the column of the cell opposite each
+// face, and the map 4 * cell + column -> face (checked on every lookup).
+template <class I, class J>
+struct Faces {
+  const J* faces;
+  const J* face_cell;
+  std::int64_t nf;
+  const I* cells;
+  const I* nb;
+  std::int64_t nt;
+  const bool* solid;
+  std::vector<std::int8_t> local;
+  Zeroed<std::int32_t> map;
+
+  Faces(const J* faces_, const J* face_cell_, std::int64_t nf_, const I* cells_, const I* nb_,
+        std::int64_t nt_, const bool* solid_)
+      : faces(faces_), face_cell(face_cell_), nf(nf_), cells(cells_), nb(nb_), nt(nt_),
+        solid(solid_), local(std::size_t(nf_)), map(std::size_t(4 * nt_)) {
+    if (nf >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+      throw std::invalid_argument("too many faces for the compiled repair");
+    for (std::int64_t f = 0; f < nf; ++f) {
+      const std::int64_t c = std::int64_t(face_cell[f]);
+      if (c < 0 || c >= nt) out_of_range("face_cell", f);
+      const I* row = cells + 4 * c;
+      const std::int64_t opp = row_sum(row) - std::int64_t(faces[3 * f]) -
+                               std::int64_t(faces[3 * f + 1]) - std::int64_t(faces[3 * f + 2]);
+      const int col = local_col(row, opp);
+      local[std::size_t(f)] = std::int8_t(col);
+      if (4 * c + col >= 4 * nt) out_of_range("face map", f);
+      map[std::size_t(4 * c + col)] = std::int32_t(f);
+    }
+  }
+
+  const I* row(std::int64_t c) const { return cells + 4 * c; }
+
+  // The half-edge of boundary face (cell, col) whose edge is opposite its vertex q; -1 where
+  // (cell, col) is not a boundary face.
+  std::int64_t half_edge(std::int64_t cell, int col, std::int64_t q) const {
+    const std::int64_t i = 4 * cell + col;
+    if (i < 0 || i >= 4 * nt) out_of_range("face map lookup", cell);
+    const std::int64_t f = map[std::size_t(i)];
+    if (f < 0 || f >= nf) return -1;
+    if (std::int64_t(face_cell[f]) != cell || local[std::size_t(f)] != col) return -1;
+    int kq = 0;
+    for (int k = 0; k < 3; ++k)
+      if (std::int64_t(faces[3 * f + k]) == q) {
+        kq = k;
+        break;
+      }
+    return 3 * f + (kq + 1) % 3;
+  }
+
+  struct End {
+    std::int64_t c, p, q, n;
+  };
+
+  // manifold._walk for one walk around edge (a, b) from cell c entered through its face with
+  // vertex p: through solid cells (stop_solid false) or non-solid ones (true; every cell counts
+  // as non-solid when all_empty), to the last cell before the others or the outside.
+  End walk(std::int64_t c, std::int64_t p, std::int64_t a, std::int64_t b, bool stop_solid,
+           bool all_empty = false) const {
+    for (std::int64_t k = 1; k < kMaxCycle; ++k) {
+      const I* r = row(c);
+      const int jp = local_col(r, p);
+      if (4 * c + jp >= 4 * nt) out_of_range("neighbors lookup", c);
+      const std::int64_t nxt = std::int64_t(nb[4 * c + jp]);
+      const std::int64_t q = row_sum(r) - a - b - p;
+      const bool inside = nxt >= 0;
+      if (nxt >= nt) out_of_range("neighbors", c);
+      const bool sol = inside && !all_empty && solid[nxt];
+      const bool go = inside && (sol != stop_solid);
+      if (!go) return {c, p, q, nxt};
+      c = nxt;
+      p = q;
+    }
+    throw std::runtime_error("a walk around an edge did not close: inconsistent neighbour table");
+  }
+
+  void ends(std::int64_t h, std::int64_t& a, std::int64_t& b, std::int64_t& x,
+            std::int64_t& f) const {
+    f = h / 3;
+    const std::int64_t k = h % 3;
+    a = std::int64_t(faces[3 * f + k]);
+    b = std::int64_t(faces[3 * f + (k + 1) % 3]);
+    x = std::int64_t(faces[3 * f + (k + 2) % 3]);
+  }
+
+  // manifold._solid: the partner of half-edge h across its solid wedge (-1: none found).
+  std::int64_t solid_twin(std::int64_t h) const {
+    std::int64_t a, b, x, f;
+    ends(h, a, b, x, f);
+    const End e = walk(std::int64_t(face_cell[f]), x, a, b, false);
+    return half_edge(e.c, local_col(row(e.c), e.p), e.q);
+  }
+
+  // manifold.empty_twins for one half-edge: the partner across its empty wedge (-1: none).
+  std::int64_t empty_twin(std::int64_t h) const {
+    std::int64_t a, b, x, f;
+    ends(h, a, b, x, f);
+    const std::int64_t s = std::int64_t(face_cell[f]);
+    if (4 * s + local[std::size_t(f)] >= 4 * nt) out_of_range("neighbors lookup", s);
+    const std::int64_t e = std::int64_t(nb[4 * s + local[std::size_t(f)]]);
+    if (e >= nt) out_of_range("neighbors", s);
+    const End w = walk(e >= 0 ? e : s, x, a, b, true);
+    if (e >= 0 && w.n >= 0) {  // reached a solid cell: its face (a, b, q) is the partner
+      const std::int64_t opp = row_sum(row(w.n)) - a - b - w.q;
+      return half_edge(w.n, local_col(row(w.n), opp), w.q);
+    }
+    // The open cycle: to its other end through every cell, then back through non-solid ones.
+    const End end = walk(s, x, a, b, true, true);
+    if (solid[end.c]) return half_edge(end.c, local_col(row(end.c), end.p), end.q);
+    const End w2 = walk(end.c, end.q, a, b, true);
+    const std::int64_t n2 = w2.n < 0 ? 0 : w2.n;
+    const std::int64_t opp = row_sum(row(n2)) - a - b - w2.q;
+    const std::int64_t got = half_edge(n2, local_col(row(n2), opp), w2.q);
+    return w2.n >= 0 ? got : -1;
+  }
+};
+
+// The half-edges grouped by undirected edge, as mesh.half_edges: order[] the stable sort of
+// the keys (min(src, dst), max(src, dst)), by a counting sort on the smaller end (start[] is
+// scratch of n_vertices + 1) and an insertion sort on the larger end within each bucket.
+template <class J>
+void group_half_edges(const J* faces, std::int64_t nh, std::int64_t nv, std::int64_t* start,
+                      std::int64_t* order) {
+  auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
+  auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
+  for (std::int64_t v = 0; v <= nv; ++v) start[v] = 0;
+  for (std::int64_t h = 0; h < nh; ++h) {
+    const std::int64_t s = src(h), d = dst(h);
+    ++start[(s < d ? s : d) + 1];
+  }
+  for (std::int64_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  for (std::int64_t h = 0; h < nh; ++h) {
+    const std::int64_t s = src(h), d = dst(h);
+    order[start[s < d ? s : d]++] = h;
+  }
+  std::int64_t begin = 0;
+  for (std::int64_t v = 0; v < nv; ++v) {
+    const std::int64_t end = start[v];
+    for (std::int64_t i = begin + 1; i < end; ++i) {
+      const std::int64_t h = order[i];
+      const std::int64_t key = src(h) < dst(h) ? dst(h) : src(h);
+      std::int64_t j = i - 1;
+      while (j >= begin) {
+        const std::int64_t g = order[j];
+        const std::int64_t kg = src(g) < dst(g) ? dst(g) : src(g);
+        if (kg <= key) break;
+        order[j + 1] = g;
+        --j;
+      }
+      order[j + 1] = h;
+    }
+    begin = end;
+  }
+}
+
+// Largest vertex id + 1 (ids checked >= 0).
+template <class J>
+std::int64_t vertex_count(const J* faces, std::int64_t nh) {
+  std::int64_t nv = 0;
+  for (std::int64_t h = 0; h < nh; ++h) {
+    const std::int64_t v = std::int64_t(faces[h]);
+    if (v < 0) out_of_range("faces", h / 3);
+    if (v + 1 > nv) nv = v + 1;
+  }
+  return nv;
+}
+
+// The first part of manifold.split_nonmanifold, up to the rounds: twin[] (3 F) pairs every
+// half-edge of an edge of two faces with the other, and every half-edge of an edge of 2k > 2
+// faces with the one across its solid wedge (walked from the half-edges with src < dst, the
+// partners written after, as numpy's two fancy assignments); lab[] (3 F) the orbit label of
+// every corner under "next corner around the vertex" when that map is a permutation (returns
+// false, lab untouched, otherwise: the caller runs the pointer doubling); group_h, group_id the
+// half-edges of the edges of more than two faces (in edge order) and their edge's number among
+// all edges; lost the count manifold.py warns about.
+template <class I, class J>
+bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
+                     std::vector<std::int64_t>& group_h, std::vector<std::int64_t>& group_id,
+                     std::int64_t& lost) {
+  const std::int64_t nh = 3 * fc.nf;
+  const J* faces = fc.faces;
+  const std::int64_t nv = vertex_count(faces, nh);
+  std::vector<std::int64_t> start(static_cast<std::size_t>(nv) + 1);
+  std::vector<std::int64_t> order(static_cast<std::size_t>(nh));
+  group_half_edges(faces, nh, nv, start.data(), order.data());
+  auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
+  auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
+  auto lo = [&](std::int64_t h) { return src(h) < dst(h) ? src(h) : dst(h); };
+  auto hi = [&](std::int64_t h) { return src(h) < dst(h) ? dst(h) : src(h); };
+  for (std::int64_t h = 0; h < nh; ++h) twin[h] = h;
+  lost = 0;
+  std::vector<std::int64_t> fwd;
+  std::int64_t gid = 0;
+  for (std::int64_t i = 0; i < nh; ++gid) {
+    const std::int64_t h0 = order[std::size_t(i)], l0 = lo(h0), u0 = hi(h0);
+    std::int64_t j = i + 1;
+    while (j < nh && lo(order[std::size_t(j)]) == l0 && hi(order[std::size_t(j)]) == u0) ++j;
+    const std::int64_t cnt = j - i;
+    if (cnt == 2) {
+      twin[order[std::size_t(i)]] = order[std::size_t(i) + 1];
+      twin[order[std::size_t(i) + 1]] = order[std::size_t(i)];
+    } else if (cnt > 2) {
+      for (std::int64_t t = i; t < j; ++t) {
+        const std::int64_t h = order[std::size_t(t)];
+        group_h.push_back(h);
+        group_id.push_back(gid);
+        if (src(h) < dst(h)) fwd.push_back(h);
+      }
+    } else {
+      ++lost;
+    }
+    i = j;
+  }
+  std::vector<std::int64_t> part(fwd.size());
+  for (std::size_t i = 0; i < fwd.size(); ++i) part[i] = fc.solid_twin(fwd[i]);
+  for (std::size_t i = 0; i < fwd.size(); ++i)
+    if (part[i] >= 0) twin[fwd[i]] = part[i];
+  for (std::size_t i = 0; i < fwd.size(); ++i) {
+    if (part[i] >= 0)
+      twin[part[i]] = fwd[i];
+    else
+      ++lost;
+  }
+  for (std::int64_t h = 0; h < nh; ++h)
+    if (twin[twin[h]] != h) ++lost;
+  // Fans: next(c) = the corner after twin[c] in its face (at c's vertex for a consistent
+  // table); when a permutation, every orbit is labelled by its smallest corner.
+  auto next = [&](std::int64_t c) {
+    const std::int64_t t = twin[c];
+    return t - t % 3 + (t % 3 + 1) % 3;
+  };
+  {
+    std::vector<std::uint8_t> hit(std::size_t(nh), 0);
+    for (std::int64_t c = 0; c < nh; ++c) {
+      std::uint8_t& x = hit[std::size_t(next(c))];
+      if (x) return false;
+      x = 1;
+    }
+  }
+  for (std::int64_t c = 0; c < nh; ++c) lab[c] = -1;
+  for (std::int64_t c = 0; c < nh; ++c) {
+    if (lab[c] >= 0) continue;
+    std::int64_t d = c;
+    do {
+      lab[d] = c;
+      d = next(d);
+    } while (d != c);
+  }
+  return true;
+}
+
+// The end of manifold.split_nonmanifold: the copies of the vertices numbered by input vertex,
+// then by first corner (a stable counting sort of the fans' roots by vertex).  new_faces[]
+// (3 F) the corners' copies, vertex[] (count returned) the input vertex of each copy.
+template <class J>
+std::int64_t number_copies(const J* faces, std::int64_t nf, const std::int64_t* lab,
+                           std::int64_t* new_faces, std::vector<std::int64_t>& vertex) {
+  const std::int64_t nh = 3 * nf;
+  const std::int64_t nv = vertex_count(faces, nh);
+  for (std::int64_t c = 0; c < nh; ++c) {
+    const std::int64_t r = lab[c];
+    if (r < 0 || r >= nh || lab[r] != r) out_of_range("fan labels (not orbit roots)", c);
+  }
+  std::vector<std::int64_t> pos(std::size_t(nv) + 1, 0);
+  std::int64_t n_roots = 0;
+  for (std::int64_t c = 0; c < nh; ++c)
+    if (lab[c] == c) {
+      ++pos[std::size_t(faces[c]) + 1];
+      ++n_roots;
+    }
+  for (std::int64_t v = 0; v < nv; ++v) pos[std::size_t(v) + 1] += pos[std::size_t(v)];
+  vertex.assign(std::size_t(n_roots), 0);
+  // new_faces[] holds each root's rank first (roots only), then every corner's.
+  for (std::int64_t c = 0; c < nh; ++c)
+    if (lab[c] == c) {
+      const std::int64_t v = std::int64_t(faces[c]);
+      const std::int64_t rank = pos[std::size_t(v)]++;
+      vertex[std::size_t(rank)] = v;
+      new_faces[c] = rank;
+    }
+  for (std::int64_t c = 0; c < nh; ++c) new_faces[c] = new_faces[lab[c]];
+  return n_roots;
+}
+
+// boundary.boundary_faces with an exact triangulation (orient.outward_flip, exact=True): for
+// the triangle rows[i], its solid cell (the first of triangle_tetra when solid, else the
+// second), that cell's opposite vertex, and the triangle turned (columns 1 and 2 swapped)
+// where (a, b, c, opposite) is an even permutation of the cell's row (orient.faces_into:
+// the triangle faces into its cell).
+template <class I, class R>
+void outward_faces(const R* rows, std::int64_t m, const I* tri_vertices, const I* tri_tetra,
+                   const I* tri_opposite, std::int64_t n_tri, const I* cells, std::int64_t nt,
+                   const bool* solid, std::int64_t* faces, std::int64_t* face_cell,
+                   std::int64_t* face_opposite) {
+  for (std::int64_t i = 0; i < m; ++i) {
+    std::int64_t r = std::int64_t(rows[i]);
+    if (r < 0) r += n_tri;
+    if (r < 0 || r >= n_tri) out_of_range("rows", i);
+    std::int64_t t0 = std::int64_t(tri_tetra[2 * r]);
+    if (t0 < 0) t0 += nt;  // numpy's negative index, as solid[triangle_cells[:, 0]] reads it
+    if (t0 < 0 || t0 >= nt) out_of_range("triangle_tetra", r);
+    const int side = solid[t0] ? 0 : 1;
+    const std::int64_t cell = std::int64_t(tri_tetra[2 * r + side]);
+    const std::int64_t opp = std::int64_t(tri_opposite[2 * r + side]);
+    if (cell < 0 || cell >= nt) out_of_range("solid cell", r);
+    const I* row = cells + 4 * cell;
+    const std::int64_t seq[4] = {std::int64_t(tri_vertices[3 * r]),
+                                 std::int64_t(tri_vertices[3 * r + 1]),
+                                 std::int64_t(tri_vertices[3 * r + 2]), opp};
+    int pos[4];
+    for (int k = 0; k < 4; ++k)
+      pos[k] = int(std::int64_t(row[1]) == seq[k]) + 2 * int(std::int64_t(row[2]) == seq[k]) +
+               3 * int(std::int64_t(row[3]) == seq[k]);
+    bool odd = false;
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) odd ^= pos[a] > pos[b];
+    faces[3 * i] = seq[0];
+    faces[3 * i + 1] = odd ? seq[1] : seq[2];
+    faces[3 * i + 2] = odd ? seq[2] : seq[1];
+    face_cell[i] = cell;
+    face_opposite[i] = opp;
+  }
+}
+
+}  // namespace repair
+}  // namespace as3d
