@@ -160,7 +160,7 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
                                      tri.opposite[rows], tet.vertices, tet.neighbors, solid,
                                      spec.points, tet.rho, exact=exact)
     else:
-        faces, cell, opp = found
+        faces, cell, _ = found
         if not exact:  # flat cells: the turn is (into the cell) ^ parity, as outward_flip
             turn = cell_parity(tet.vertices, tet.neighbors, spec.points, cell, tet.rho)
             faces[turn] = faces[turn][:, [0, 2, 1]]
