@@ -295,17 +295,19 @@ def _ranges(lo: NDArray[np.int64], hi: NDArray[np.int64]) -> NDArray[np.int64]:
 
 
 def _relabel_closed(twin: NDArray[np.int64], lab: NDArray[np.int64],
-                    corners: NDArray[np.int64], fallback: NDArray[np.int64],
-                    local: NDArray[np.int64]) -> None:
+                    corners: NDArray[np.int64], fallback: NDArray[np.int64]) -> None:
     """Relabel the fans of ``corners`` (sorted, all corners at some vertices) when the set is
     closed under "next corner around the vertex" (always, for a consistent table: the orbits
-    are then the same as within any larger closed set); else the whole ``fallback`` set."""
+    are then the same as within any larger closed set); else the whole ``fallback`` set
+    (sorted)."""
     t = twin[corners]
     nxt = 3 * (t // 3) + (t % 3 + 1) % 3
     pos = np.minimum(np.searchsorted(corners, nxt), max(len(corners) - 1, 0))
     if len(corners) and np.array_equal(corners[pos], nxt):
         _relabel_fans(twin, lab, corners)
-    else:
+    else:  # the position of every corner in ``fallback`` (made here: never, for a consistent table)
+        local = np.full(len(twin), -1, dtype=np.int64)
+        local[fallback] = np.arange(len(fallback))
         _relabel_fans(twin, lab, fallback, local)
 
 
@@ -468,39 +470,32 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
                   cells: NDArray[np.integer], neighbors: NDArray[np.integer],
                   solid: NDArray[np.bool_]
                   ) -> tuple[NDArray[np.int64], NDArray[np.int64] | None,
-                             tuple[NDArray[np.int64], NDArray[np.int64]], int] | None:
+                             tuple[NDArray[np.int64], NDArray[np.int64]], int,
+                             Callable[[NDArray[np.int64]], NDArray[np.int64]]] | None:
     """:func:`_pairs_numpy` by the kernel's one pass (``lab`` None when the fans are not a
-    permutation: the caller runs :func:`fan_labels`); None without the kernel or when it
-    refuses the tables (an index out of range: the numpy code then runs, as before)."""
+    permutation: the caller runs :func:`fan_labels`), and :func:`empty_twins` of half-edges
+    on the same face map; None without the kernel or when it refuses the tables (an index out
+    of range: the numpy code then runs, as before)."""
     if kernel is None:
         return None
     fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
     cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    sol = np.ascontiguousarray(solid, dtype=bool)
     try:
-        twin, lab, gh, gid, lost = kernel.manifold_pairs(fs, fcell, cs, nb,
-                                                         np.ascontiguousarray(solid, dtype=bool))
+        twin, lab, gh, gid, lost, local, fmap = kernel.manifold_pairs(fs, fcell, cs, nb, sol)
     except ValueError:
         return None
-    return (np.asarray(twin), None if lab is None else np.asarray(lab),
-            (np.asarray(gh), np.asarray(gid)), int(lost))
-
-
-def _empty_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.integer],
-                  cells: NDArray[np.integer], neighbors: NDArray[np.integer],
-                  solid: NDArray[np.bool_]) -> Callable[[NDArray[np.int64]], NDArray[np.int64]]:
-    """:func:`empty_twins` of half-edges by the kernel (numpy's when it refuses the tables)."""
-    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
-    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
-    sol = np.ascontiguousarray(solid, dtype=bool)
 
     def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
+        """:func:`empty_twins` by the kernel, on the face map of the pairing."""
         try:
             return np.asarray(kernel.manifold_empty_twins(
-                fs, fcell, cs, nb, sol, np.ascontiguousarray(h, dtype=np.int64)))
-        except ValueError:
+                fs, fcell, cs, nb, sol, local, fmap, np.ascontiguousarray(h, dtype=np.int64)))
+        except ValueError:  # cannot happen after the pairing passed: numpy's, as before
             fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
             return empty_twins(fc, h)
-    return empty
+    return (np.asarray(twin), None if lab is None else np.asarray(lab),
+            (np.asarray(gh), np.asarray(gid)), int(lost), empty)
 
 
 
@@ -542,8 +537,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
             return empty_twins(fc, h)
     else:
-        twin, lab, groups, lost = paired
-        empty = _empty_kernel(kernel, faces, face_cell, cells, neighbors, solid)
+        twin, lab, groups, lost, empty = paired
     if lost:  # cannot happen for a consistent table; never let it crash the mesh
         log.warning("%d half-edges found no consistent partner around their edge", lost)
     if lab is None:
@@ -555,6 +549,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     cyc = None
     check = groups
     src_of = faces.ravel()
+    group_ends: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None
     # Re-pairings at nearby edges interact (they share vertices): a deterministic stepping of
     # every bad edge's matching can cycle in lockstep (measured at 1e6 points: two edges of
     # six faces and two of four, period five), so after the first step (the empty-wedge
@@ -577,12 +572,12 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             vm = np.zeros(n_vertices, dtype=bool)
             vm[src_of[hs]] = True
             at_seen = np.flatnonzero(vm[src_of])
-            local = np.full(len(src_of), -1, dtype=np.int64)
-            local[at_seen] = np.arange(len(at_seen))
             by_vertex = at_seen[np.argsort(src_of[at_seen], kind="stable")]
             by_vertex_v = src_of[by_vertex]
-            f0, k0 = np.divmod(groups[0], 3)
-            near = vm[src_of[groups[0]]] | vm[faces[f0, (k0 + 1) % 3]]
+            if group_ends is None:
+                f0, k0 = np.divmod(groups[0], 3)
+                group_ends = (src_of[groups[0]], faces[f0, (k0 + 1) % 3])
+            near = vm[group_ends[0]] | vm[group_ends[1]]
             check_near = (groups[0][near], groups[1][near])
             nf0, nk0 = np.divmod(check_near[0], 3)
             near_ends = (src_of[check_near[0]], faces[nf0, (nk0 + 1) % 3])
@@ -601,7 +596,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         lo = np.searchsorted(by_vertex_v, moved, side="left")
         hi = np.searchsorted(by_vertex_v, moved, side="right")
         corners = np.sort(by_vertex[_ranges(lo, hi)])
-        _relabel_closed(twin, lab, corners, at_seen, local)
+        _relabel_closed(twin, lab, corners, at_seen)
         vmoved = np.zeros(n_vertices, dtype=bool)
         vmoved[moved] = True
         pick = vmoved[near_ends[0]] | vmoved[near_ends[1]]

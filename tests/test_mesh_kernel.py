@@ -117,7 +117,11 @@ def test_kernel_passes_equal_numpy_passes(case):  # type: ignore[no-untyped-def]
     nb, faces, fcell = _outward(pts, cells, solid)
     fc = _Faces(faces, fcell, cells, nb, solid)
     twin, lab, (gh, gid), lost = _pairs_numpy(fc, faces, int(faces.max()) + 1)
-    k_twin, k_lab, k_gh, k_gid, k_lost = kernel.manifold_pairs(faces, fcell, cells, nb, solid)
+    k_twin, k_lab, k_gh, k_gid, k_lost, k_local, k_map = kernel.manifold_pairs(
+        faces, fcell, cells, nb, solid)
+    np.testing.assert_array_equal(k_local, fc.local)
+    written = 4 * fcell + fc.local
+    np.testing.assert_array_equal(np.asarray(k_map)[written], fc.map[written])
     np.testing.assert_array_equal(k_twin, twin)
     np.testing.assert_array_equal(k_lab, lab)
     np.testing.assert_array_equal(k_gh, gh)
@@ -125,7 +129,8 @@ def test_kernel_passes_equal_numpy_passes(case):  # type: ignore[no-untyped-def]
     assert k_lost == lost == 0
     every = np.arange(3 * len(faces), dtype=np.int64)
     np.testing.assert_array_equal(
-        kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, every), empty_twins(fc, every))
+        kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, k_local, k_map, every),
+        empty_twins(fc, every))
     roots = np.flatnonzero(lab == np.arange(len(lab)))
     vert = faces.ravel()[roots]
     order = np.argsort(vert, kind="stable")
@@ -162,8 +167,13 @@ def test_kernel_refuses_bad_tables_and_the_numpy_code_runs(monkeypatch):  # type
         kernel.manifold_pairs(faces, np.full_like(fcell, len(cells)), cells, nb, solid)
     with pytest.raises(ValueError, match="different lengths"):
         kernel.manifold_pairs(faces, fcell[:-1], cells, nb, solid)
+    local, fmap = kernel.manifold_pairs(faces, fcell, cells, nb, solid)[5:]
     with pytest.raises(ValueError, match="h out of range"):
-        kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, np.array([3 * len(faces)]))
+        kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, local, fmap,
+                                    np.array([3 * len(faces)]))
+    with pytest.raises(ValueError, match="local and map"):
+        kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, local, fmap[:-1],
+                                    np.array([0]))
     with pytest.raises(ValueError, match="orbit roots"):
         kernel.manifold_number_copies(faces, (np.arange(3 * len(faces)) + 1) % (3 * len(faces)))
     # a neighbour beyond the table: the kernel refuses it, the numpy code decides (as before)

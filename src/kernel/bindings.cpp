@@ -571,32 +571,58 @@ void check_repair_tables(const In<J, -1, 3>& faces, const In<J, -1>& face_cell,
     throw std::invalid_argument("cells, neighbors and solid: different lengths");
 }
 
+// calloc'ed int32 buffer (lazily zeroed pages), handed to numpy by to_numpy_zeroed.
+struct Zeroed32 {
+  std::int32_t* p;
+  std::size_t n;
+  explicit Zeroed32(std::size_t n_)
+      : p(static_cast<std::int32_t*>(std::calloc(n_ ? n_ : 1, sizeof(std::int32_t)))), n(n_) {
+    if (!p) throw std::bad_alloc();
+  }
+  Zeroed32(const Zeroed32&) = delete;
+  Zeroed32& operator=(const Zeroed32&) = delete;
+  ~Zeroed32() { std::free(p); }
+  NpArray<std::int32_t> to_numpy() {
+    std::int32_t* q = p;
+    p = nullptr;
+    nb::capsule owner(q, [](void* r) noexcept { std::free(r); });
+    std::size_t shape[1] = {n};
+    return NpArray<std::int32_t>(q, 1, shape, owner);
+  }
+};
+
 template <class I, class J>
 nb::tuple manifold_pairs_py(In<J, -1, 3> faces, In<J, -1> face_cell, In<I, -1, 4> cells,
                             In<I, -1, 4> neighbors, In<bool, -1> solid) {
   check_repair_tables(faces, face_cell, cells, neighbors, solid);
   const std::int64_t nf = std::int64_t(faces.shape(0)), nt = std::int64_t(cells.shape(0));
   Buf<std::int64_t> twin(std::size_t(3 * nf), 0), lab(std::size_t(3 * nf), 0);
+  Buf<std::int8_t> local(std::size_t(nf), 0);
+  Zeroed32 map(std::size_t(4 * nt));
   std::vector<std::int64_t> group_h, group_id;
   std::int64_t lost = 0;
   bool have_lab;
   {
     nb::gil_scoped_release release;
     const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
-                                 neighbors.data(), nt, solid.data());
+                                 neighbors.data(), nt, solid.data(), local.data(), map.p, true);
     have_lab = repair::pair_half_edges(fc, twin.data(), lab.data(), group_h, group_id, lost);
   }
   nb::object lab_out = have_lab ? nb::cast(to_numpy(lab)) : nb::none();
   return nb::make_tuple(to_numpy(twin), lab_out, vector_to_numpy(group_h),
-                        vector_to_numpy(group_id), lost);
+                        vector_to_numpy(group_id), lost, to_numpy(local), map.to_numpy());
 }
 
 template <class I, class J>
 NpArray<std::int64_t> manifold_empty_twins_py(In<J, -1, 3> faces, In<J, -1> face_cell,
                                               In<I, -1, 4> cells, In<I, -1, 4> neighbors,
-                                              In<bool, -1> solid, In<std::int64_t, -1> h) {
+                                              In<bool, -1> solid, In<std::int8_t, -1> local,
+                                              In<std::int32_t, -1> map,
+                                              In<std::int64_t, -1> h) {
   check_repair_tables(faces, face_cell, cells, neighbors, solid);
   const std::int64_t nf = std::int64_t(faces.shape(0)), nt = std::int64_t(cells.shape(0));
+  if (std::int64_t(local.shape(0)) != nf || std::int64_t(map.shape(0)) != 4 * nt)
+    throw std::invalid_argument("local and map: not those of manifold_pairs on these tables");
   const std::int64_t m = std::int64_t(h.shape(0));
   Buf<std::int64_t> out(std::size_t(m), 0);
   {
@@ -605,7 +631,9 @@ NpArray<std::int64_t> manifold_empty_twins_py(In<J, -1, 3> faces, In<J, -1> face
     for (std::int64_t i = 0; i < m; ++i)
       if (hp[i] < 0 || hp[i] >= 3 * nf) repair::out_of_range("h", i);
     const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
-                                 neighbors.data(), nt, solid.data());
+                                 neighbors.data(), nt, solid.data(),
+                                 const_cast<std::int8_t*>(local.data()),
+                                 const_cast<std::int32_t*>(map.data()), false);
     for (std::int64_t i = 0; i < m; ++i) out[std::size_t(i)] = fc.empty_twin(hp[i]);
   }
   return to_numpy(out);
@@ -652,12 +680,12 @@ void def_repair(nb::module_& m, const char* doc_pairs, const char* doc_empty) {
     m.def("manifold_pairs", &manifold_pairs_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
           "neighbors"_a, "solid"_a, doc_pairs);
     m.def("manifold_empty_twins", &manifold_empty_twins_py<I, J>, "faces"_a, "face_cell"_a,
-          "cells"_a, "neighbors"_a, "solid"_a, "h"_a, doc_empty);
+          "cells"_a, "neighbors"_a, "solid"_a, "local"_a, "map"_a, "h"_a, doc_empty);
   } else {
     m.def("manifold_pairs", &manifold_pairs_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
           "neighbors"_a, "solid"_a);
     m.def("manifold_empty_twins", &manifold_empty_twins_py<I, J>, "faces"_a, "face_cell"_a,
-          "cells"_a, "neighbors"_a, "solid"_a, "h"_a);
+          "cells"_a, "neighbors"_a, "solid"_a, "local"_a, "map"_a, "h"_a);
   }
 }
 
@@ -669,13 +697,15 @@ void register_repair(nb::module_& m) {
 
 ``faces`` (F, 3) outward boundary faces and ``face_cell`` (F,) their solid cells (both int32
 or both int64); ``cells``, ``neighbors`` (T, 4) (both int32 or both int64) and ``solid`` (T,)
-bool; all C-contiguous. Returns ``(twin, lab, group_h, group_id, lost)``: ``twin`` (3 F,)
+bool; all C-contiguous. Returns ``(twin, lab, group_h, group_id, lost, local, map)``: ``twin`` (3 F,)
 int64 the partner of every half-edge ``3 f + k`` (its edge's other half-edge when the edge
 has two faces, else the one across its solid wedge); ``lab`` (3 F,) int64 the smallest corner
 of every corner's fan, or None when "next corner around the vertex" is not a permutation;
 ``group_h``, ``group_id`` int64 the half-edges of the edges of more than two faces, grouped by
 edge, and the edge's rank among all edges; ``lost`` the half-edges without a consistent
-partner. The same arrays as the numpy code in manifold.py. Releases the GIL.
+partner; ``local`` (F,) int8 and ``map`` (4 T,) int32 the face map that
+``manifold_empty_twins`` reads (the column of each face's cell opposite it; 4 cell + column
+-> face, checked on use). The same arrays as the numpy code in manifold.py. Releases the GIL.
 
 Raises
 ------
@@ -685,7 +715,8 @@ RuntimeError
     A walk around an edge that does not close (an inconsistent neighbour table).
 )doc";
   const char* doc_empty = R"doc(manifold.empty_twins: the partner of each half-edge ``h``
-((m,) int64) across its empty wedge, -1 where none; other arguments as ``manifold_pairs``.
+((m,) int64) across its empty wedge, -1 where none; ``local`` and ``map`` as
+``manifold_pairs`` returned them for these tables, other arguments as ``manifold_pairs``.
 Releases the GIL.
 )doc";
   def_repair<std::int64_t, std::int64_t>(m, doc_pairs, doc_empty);

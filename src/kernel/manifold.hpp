@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "buffer.hpp"
+
 namespace as3d {
 namespace repair {
 
@@ -48,24 +50,6 @@ inline std::int64_t row_sum(const I* row) {
          std::int64_t(row[3]);
 }
 
-// Zeroed scratch from calloc (large blocks come as lazily zeroed pages: only the entries
-// written or read cost anything, as numpy's np.empty map).
-template <class T>
-class Zeroed {
- public:
-  explicit Zeroed(std::size_t n) : p_(static_cast<T*>(std::calloc(n ? n : 1, sizeof(T)))) {
-    if (!p_) throw std::bad_alloc();
-  }
-  Zeroed(const Zeroed&) = delete;
-  Zeroed& operator=(const Zeroed&) = delete;
-  ~Zeroed() { std::free(p_); }
-  T& operator[](std::size_t i) { return p_[i]; }
-  const T& operator[](std::size_t i) const { return p_[i]; }
-
- private:
-  T* p_;
-};
-
 // manifold._Faces: the boundary faces, their solid cells, the column of the cell opposite each
 // face, and the map 4 * cell + column -> face (checked on every lookup).
 template <class I, class J>
@@ -77,25 +61,33 @@ struct Faces {
   const I* nb;
   std::int64_t nt;
   const bool* solid;
-  std::vector<std::int8_t> local;
-  Zeroed<std::int32_t> map;
+  const std::int8_t* local;  // nf entries
+  const std::int32_t* map;   // 4 nt entries
 
+  // Over the caller's local[] (nf) and map[] (4 nt, zeroed: an entry never written reads as
+  // face 0, which the lookup's check refuses, as the checks of numpy's np.empty map), filled
+  // when build, else as a previous build left them.
   Faces(const J* faces_, const J* face_cell_, std::int64_t nf_, const I* cells_, const I* nb_,
-        std::int64_t nt_, const bool* solid_)
+        std::int64_t nt_, const bool* solid_, std::int8_t* local_, std::int32_t* map_,
+        bool build)
       : faces(faces_), face_cell(face_cell_), nf(nf_), cells(cells_), nb(nb_), nt(nt_),
-        solid(solid_), local(std::size_t(nf_)), map(std::size_t(4 * nt_)) {
+        solid(solid_), local(local_), map(map_) {
     if (nf >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
       throw std::invalid_argument("too many faces for the compiled repair");
     for (std::int64_t f = 0; f < nf; ++f) {
       const std::int64_t c = std::int64_t(face_cell[f]);
       if (c < 0 || c >= nt) out_of_range("face_cell", f);
+      if (!build) {
+        if (local[f] < 0 || local[f] > 6) out_of_range("local", f);
+        continue;
+      }
       const I* row = cells + 4 * c;
       const std::int64_t opp = row_sum(row) - std::int64_t(faces[3 * f]) -
                                std::int64_t(faces[3 * f + 1]) - std::int64_t(faces[3 * f + 2]);
       const int col = local_col(row, opp);
-      local[std::size_t(f)] = std::int8_t(col);
+      local_[f] = std::int8_t(col);
       if (4 * c + col >= 4 * nt) out_of_range("face map", f);
-      map[std::size_t(4 * c + col)] = std::int32_t(f);
+      map_[4 * c + col] = std::int32_t(f);
     }
   }
 
@@ -106,9 +98,9 @@ struct Faces {
   std::int64_t half_edge(std::int64_t cell, int col, std::int64_t q) const {
     const std::int64_t i = 4 * cell + col;
     if (i < 0 || i >= 4 * nt) out_of_range("face map lookup", cell);
-    const std::int64_t f = map[std::size_t(i)];
+    const std::int64_t f = map[i];
     if (f < 0 || f >= nf) return -1;
-    if (std::int64_t(face_cell[f]) != cell || local[std::size_t(f)] != col) return -1;
+    if (std::int64_t(face_cell[f]) != cell || local[f] != col) return -1;
     int kq = 0;
     for (int k = 0; k < 3; ++k)
       if (std::int64_t(faces[3 * f + k]) == q) {
@@ -166,8 +158,8 @@ struct Faces {
     std::int64_t a, b, x, f;
     ends(h, a, b, x, f);
     const std::int64_t s = std::int64_t(face_cell[f]);
-    if (4 * s + local[std::size_t(f)] >= 4 * nt) out_of_range("neighbors lookup", s);
-    const std::int64_t e = std::int64_t(nb[4 * s + local[std::size_t(f)]]);
+    if (4 * s + local[f] >= 4 * nt) out_of_range("neighbors lookup", s);
+    const std::int64_t e = std::int64_t(nb[4 * s + local[f]]);
     if (e >= nt) out_of_range("neighbors", s);
     const End w = walk(e >= 0 ? e : s, x, a, b, true);
     if (e >= 0 && w.n >= 0) {  // reached a solid cell: its face (a, b, q) is the partner
@@ -187,37 +179,41 @@ struct Faces {
 
 // The half-edges grouped by undirected edge, as mesh.half_edges: order[] the stable sort of
 // the keys (min(src, dst), max(src, dst)), by a counting sort on the smaller end (start[] is
-// scratch of n_vertices + 1) and an insertion sort on the larger end within each bucket.
+// scratch of n_vertices + 1; it ends as the end of every vertex's bucket) and an insertion
+// sort on the larger end within each bucket; hi[] the larger end of every sorted half-edge
+// (the keys are read once, in face order, not again in the sorted order).
 template <class J>
-void group_half_edges(const J* faces, std::int64_t nh, std::int64_t nv, std::int64_t* start,
-                      std::int64_t* order) {
-  auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
-  auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
+void group_half_edges(const J* faces, std::int64_t nf, std::int64_t nv, std::int64_t* start,
+                      std::int64_t* order, std::int64_t* hi) {
   for (std::int64_t v = 0; v <= nv; ++v) start[v] = 0;
-  for (std::int64_t h = 0; h < nh; ++h) {
-    const std::int64_t s = src(h), d = dst(h);
-    ++start[(s < d ? s : d) + 1];
+  for (std::int64_t f = 0; f < nf; ++f) {
+    const std::int64_t x = std::int64_t(faces[3 * f]), y = std::int64_t(faces[3 * f + 1]),
+                       z = std::int64_t(faces[3 * f + 2]);
+    ++start[(x < y ? x : y) + 1];
+    ++start[(y < z ? y : z) + 1];
+    ++start[(z < x ? z : x) + 1];
   }
   for (std::int64_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  for (std::int64_t h = 0; h < nh; ++h) {
-    const std::int64_t s = src(h), d = dst(h);
-    order[start[s < d ? s : d]++] = h;
+  for (std::int64_t h = 0; h < 3 * nf; ++h) {
+    const std::int64_t s = std::int64_t(faces[h]);
+    const std::int64_t d = std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]);
+    const std::int64_t pos = start[s < d ? s : d]++;
+    order[pos] = h;
+    hi[pos] = s < d ? d : s;
   }
   std::int64_t begin = 0;
   for (std::int64_t v = 0; v < nv; ++v) {
     const std::int64_t end = start[v];
     for (std::int64_t i = begin + 1; i < end; ++i) {
-      const std::int64_t h = order[i];
-      const std::int64_t key = src(h) < dst(h) ? dst(h) : src(h);
+      const std::int64_t h = order[i], key = hi[i];
       std::int64_t j = i - 1;
-      while (j >= begin) {
-        const std::int64_t g = order[j];
-        const std::int64_t kg = src(g) < dst(g) ? dst(g) : src(g);
-        if (kg <= key) break;
-        order[j + 1] = g;
+      while (j >= begin && hi[j] > key) {
+        order[j + 1] = order[j];
+        hi[j + 1] = hi[j];
         --j;
       }
       order[j + 1] = h;
+      hi[j + 1] = key;
     }
     begin = end;
   }
@@ -251,35 +247,37 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
   const J* faces = fc.faces;
   const std::int64_t nv = vertex_count(faces, nh);
   std::vector<std::int64_t> start(static_cast<std::size_t>(nv) + 1);
-  std::vector<std::int64_t> order(static_cast<std::size_t>(nh));
-  group_half_edges(faces, nh, nv, start.data(), order.data());
+  Buf<std::int64_t> order(static_cast<std::size_t>(nh), 0), hi(static_cast<std::size_t>(nh), 0);
+  group_half_edges(faces, fc.nf, nv, start.data(), order.data(), hi.data());
   auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
   auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
-  auto lo = [&](std::int64_t h) { return src(h) < dst(h) ? src(h) : dst(h); };
-  auto hi = [&](std::int64_t h) { return src(h) < dst(h) ? dst(h) : src(h); };
   for (std::int64_t h = 0; h < nh; ++h) twin[h] = h;
   lost = 0;
   std::vector<std::int64_t> fwd;
   std::int64_t gid = 0;
-  for (std::int64_t i = 0; i < nh; ++gid) {
-    const std::int64_t h0 = order[std::size_t(i)], l0 = lo(h0), u0 = hi(h0);
-    std::int64_t j = i + 1;
-    while (j < nh && lo(order[std::size_t(j)]) == l0 && hi(order[std::size_t(j)]) == u0) ++j;
-    const std::int64_t cnt = j - i;
-    if (cnt == 2) {
-      twin[order[std::size_t(i)]] = order[std::size_t(i) + 1];
-      twin[order[std::size_t(i) + 1]] = order[std::size_t(i)];
-    } else if (cnt > 2) {
-      for (std::int64_t t = i; t < j; ++t) {
-        const std::int64_t h = order[std::size_t(t)];
-        group_h.push_back(h);
-        group_id.push_back(gid);
-        if (src(h) < dst(h)) fwd.push_back(h);
+  std::int64_t i = 0;
+  for (std::int64_t v = 0; v < nv; ++v) {
+    const std::int64_t end = start[std::size_t(v)];  // the end of vertex v's bucket
+    while (i < end) {
+      std::int64_t j = i + 1;
+      while (j < end && hi[std::size_t(j)] == hi[std::size_t(i)]) ++j;
+      const std::int64_t cnt = j - i;
+      if (cnt == 2) {
+        twin[order[std::size_t(i)]] = order[std::size_t(i) + 1];
+        twin[order[std::size_t(i) + 1]] = order[std::size_t(i)];
+      } else if (cnt > 2) {
+        for (std::int64_t t = i; t < j; ++t) {
+          const std::int64_t h = order[std::size_t(t)];
+          group_h.push_back(h);
+          group_id.push_back(gid);
+          if (src(h) < dst(h)) fwd.push_back(h);
+        }
+      } else {
+        ++lost;
       }
-    } else {
-      ++lost;
+      ++gid;
+      i = j;
     }
-    i = j;
   }
   std::vector<std::int64_t> part(fwd.size());
   for (std::size_t i = 0; i < fwd.size(); ++i) part[i] = fc.solid_twin(fwd[i]);
