@@ -164,6 +164,9 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
         if not exact:  # flat cells: the turn is (into the cell) ^ parity, as outward_flip
             turn = cell_parity(tet.vertices, tet.neighbors, spec.points, cell, tet.rho)
             faces[turn] = faces[turn][:, [0, 2, 1]]
+    # a vertex of every face (the component of a face is that of each of its vertices; the
+    # turned faces keep the table's first vertex, so this is tri.vertices[rows, 0])
+    face_vertex = faces[:, 0]
     cls = np.full(len(rows), REGULAR, dtype=np.uint8)
     coords = spec.points
     if manifold and len(faces):
@@ -183,6 +186,7 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
             faces_ids = np.r_[faces_ids, slot[sfaces]]
             vertex_ids = np.r_[vertex_ids, new_ids]
             rows = np.r_[rows, srows]
+            face_vertex = np.r_[face_vertex, tri.vertices[srows, 0]]
             cls = np.r_[cls, np.full(len(srows), SINGULAR, dtype=np.uint8)]
     comp = shape.components
     attrs = getattr(spec, "point_attributes", None) or {}
@@ -194,7 +198,7 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
         vertex_ids=vertex_ids,
         face_class=cls,
         face_alpha=np.where(tri.attached[rows], tri.mu[rows], tri.rho[rows]),
-        face_component=comp[tri.vertices[rows, 0]],
+        face_component=comp[face_vertex],
         vertex_component=comp[vertex_ids],
         vertex_normals=None if normals is None else normals[vertex_ids],
         vertex_colors=None if colors is None else colors[vertex_ids],

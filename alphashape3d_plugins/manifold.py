@@ -471,10 +471,12 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
                   solid: NDArray[np.bool_]
                   ) -> tuple[NDArray[np.int64], NDArray[np.int64] | None,
                              tuple[NDArray[np.int64], NDArray[np.int64]], int,
-                             Callable[[NDArray[np.int64]], NDArray[np.int64]]] | None:
+                             Callable[[NDArray[np.int64]], NDArray[np.int64]],
+                             NDArray[np.int64] | None] | None:
     """:func:`_pairs_numpy` by the kernel's one pass (``lab`` None when the fans are not a
-    permutation: the caller runs :func:`fan_labels`), and :func:`empty_twins` of half-edges
-    on the same face map; None without the kernel or when it refuses the tables (an index out
+    permutation: the caller runs :func:`fan_labels`), :func:`empty_twins` of half-edges on the
+    same face map, and the first round's ``_crowded(faces, twin, lab, groups)`` (None without
+    ``lab``); None without the kernel or when it refuses the tables (an index out
     of range: the numpy code then runs, as before)."""
     if kernel is None:
         return None
@@ -482,7 +484,8 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
     cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
     sol = np.ascontiguousarray(solid, dtype=bool)
     try:
-        twin, lab, gh, gid, lost, local, fmap = kernel.manifold_pairs(fs, fcell, cs, nb, sol)
+        twin, lab, gh, gid, crowded, lost, local, fmap = kernel.manifold_pairs(fs, fcell, cs,
+                                                                               nb, sol)
     except ValueError:
         return None
 
@@ -495,7 +498,8 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
             fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
             return empty_twins(fc, h)
     return (np.asarray(twin), None if lab is None else np.asarray(lab),
-            (np.asarray(gh), np.asarray(gid)), int(lost), empty)
+            (np.asarray(gh), np.asarray(gid)), int(lost), empty,
+            None if crowded is None else np.asarray(crowded))
 
 
 
@@ -533,11 +537,12 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     if paired is None:
         fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
         twin, lab, groups, lost = _pairs_numpy(fc, faces, n_vertices)
+        first_bad = None
 
         def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
             return empty_twins(fc, h)
     else:
-        twin, lab, groups, lost, empty = paired
+        twin, lab, groups, lost, empty, first_bad = paired
     if lost:  # cannot happen for a consistent table; never let it crash the mesh
         log.warning("%d half-edges found no consistent partner around their edge", lost)
     if lab is None:
@@ -556,7 +561,10 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     # rotation, which settles nearly all) the next matching is drawn at random (seeded).
     rng = np.random.default_rng(0)
     for rnd in range(96):
-        bad = _crowded(faces, twin, lab, check)
+        if rnd == 0 and first_bad is not None:
+            bad = first_bad  # the kernel's, on the same twin, lab and groups
+        else:
+            bad = _crowded(faces, twin, lab, check)
         if not len(bad):
             break
         if cyc is None or not np.isin(bad, seen).all():

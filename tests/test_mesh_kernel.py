@@ -28,7 +28,13 @@ from alphashape3d_plugins import boundary as boundary_mod
 from alphashape3d_plugins import manifold as manifold_mod
 from alphashape3d_plugins.boundary import boundary_faces, cell_boundary
 from alphashape3d_plugins.delaunay import cell_neighbors
-from alphashape3d_plugins.manifold import _Faces, _pairs_numpy, empty_twins, split_nonmanifold
+from alphashape3d_plugins.manifold import (
+    _crowded,
+    _Faces,
+    _pairs_numpy,
+    empty_twins,
+    split_nonmanifold,
+)
 
 from .test_mesh import _ring, assert_closed_oriented_manifold, cube_grid, star
 
@@ -117,8 +123,9 @@ def test_kernel_passes_equal_numpy_passes(case):  # type: ignore[no-untyped-def]
     nb, faces, fcell = _outward(pts, cells, solid)
     fc = _Faces(faces, fcell, cells, nb, solid)
     twin, lab, (gh, gid), lost = _pairs_numpy(fc, faces, int(faces.max()) + 1)
-    k_twin, k_lab, k_gh, k_gid, k_lost, k_local, k_map = kernel.manifold_pairs(
+    k_twin, k_lab, k_gh, k_gid, k_crowded, k_lost, k_local, k_map = kernel.manifold_pairs(
         faces, fcell, cells, nb, solid)
+    np.testing.assert_array_equal(k_crowded, _crowded(faces, twin, lab, (gh, gid)))
     np.testing.assert_array_equal(k_local, fc.local)
     written = 4 * fcell + fc.local
     np.testing.assert_array_equal(np.asarray(k_map)[written], fc.map[written])
@@ -167,7 +174,7 @@ def test_kernel_refuses_bad_tables_and_the_numpy_code_runs(monkeypatch):  # type
         kernel.manifold_pairs(faces, np.full_like(fcell, len(cells)), cells, nb, solid)
     with pytest.raises(ValueError, match="different lengths"):
         kernel.manifold_pairs(faces, fcell[:-1], cells, nb, solid)
-    local, fmap = kernel.manifold_pairs(faces, fcell, cells, nb, solid)[5:]
+    local, fmap = kernel.manifold_pairs(faces, fcell, cells, nb, solid)[6:]
     with pytest.raises(ValueError, match="h out of range"):
         kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, local, fmap,
                                     np.array([3 * len(faces)]))

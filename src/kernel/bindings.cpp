@@ -599,18 +599,21 @@ nb::tuple manifold_pairs_py(In<J, -1, 3> faces, In<J, -1> face_cell, In<I, -1, 4
   Buf<std::int64_t> twin(std::size_t(3 * nf), 0), lab(std::size_t(3 * nf), 0);
   Buf<std::int8_t> local(std::size_t(nf), 0);
   Zeroed32 map(std::size_t(4 * nt));
-  std::vector<std::int64_t> group_h, group_id;
+  std::vector<std::int64_t> group_h, group_id, crowded;
   std::int64_t lost = 0;
   bool have_lab;
   {
     nb::gil_scoped_release release;
     const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
                                  neighbors.data(), nt, solid.data(), local.data(), map.p, true);
-    have_lab = repair::pair_half_edges(fc, twin.data(), lab.data(), group_h, group_id, lost);
+    have_lab = repair::pair_half_edges(fc, twin.data(), lab.data(), group_h, group_id, crowded,
+                                       lost);
   }
   nb::object lab_out = have_lab ? nb::cast(to_numpy(lab)) : nb::none();
+  nb::object crowded_out = have_lab ? nb::cast(vector_to_numpy(crowded)) : nb::none();
   return nb::make_tuple(to_numpy(twin), lab_out, vector_to_numpy(group_h),
-                        vector_to_numpy(group_id), lost, to_numpy(local), map.to_numpy());
+                        vector_to_numpy(group_id), crowded_out, lost, to_numpy(local),
+                        map.to_numpy());
 }
 
 template <class I, class J>
@@ -697,13 +700,15 @@ void register_repair(nb::module_& m) {
 
 ``faces`` (F, 3) outward boundary faces and ``face_cell`` (F,) their solid cells (both int32
 or both int64); ``cells``, ``neighbors`` (T, 4) (both int32 or both int64) and ``solid`` (T,)
-bool; all C-contiguous. Returns ``(twin, lab, group_h, group_id, lost, local, map)``: ``twin`` (3 F,)
+bool; all C-contiguous. Returns ``(twin, lab, group_h, group_id, crowded, lost, local,
+map)``: ``twin`` (3 F,)
 int64 the partner of every half-edge ``3 f + k`` (its edge's other half-edge when the edge
 has two faces, else the one across its solid wedge); ``lab`` (3 F,) int64 the smallest corner
 of every corner's fan, or None when "next corner around the vertex" is not a permutation;
 ``group_h``, ``group_id`` int64 the half-edges of the edges of more than two faces, grouped by
-edge, and the edge's rank among all edges; ``lost`` the half-edges without a consistent
-partner; ``local`` (F,) int8 and ``map`` (4 T,) int32 the face map that
+edge, and the edge's rank among all edges; ``crowded`` int64 (None without ``lab``) the ranks
+of those edges whose pairs still join the same two vertex copies (ascending); ``lost`` the
+half-edges without a consistent partner; ``local`` (F,) int8 and ``map`` (4 T,) int32 the face map that
 ``manifold_empty_twins`` reads (the column of each face's cell opposite it; 4 cell + column
 -> face, checked on use). The same arrays as the numpy code in manifold.py. Releases the GIL.
 

@@ -21,6 +21,7 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "buffer.hpp"
@@ -177,14 +178,20 @@ struct Faces {
   }
 };
 
-// The half-edges grouped by undirected edge, as mesh.half_edges: order[] the stable sort of
-// the keys (min(src, dst), max(src, dst)), by a counting sort on the smaller end (start[] is
-// scratch of n_vertices + 1; it ends as the end of every vertex's bucket) and an insertion
-// sort on the larger end within each bucket; hi[] the larger end of every sorted half-edge
-// (the keys are read once, in face order, not again in the sorted order).
-template <class J>
+// The half-edges grouped by undirected edge, as mesh.half_edges: ent[] the stable sort of
+// the keys (min(src, dst), max(src, dst)), each entry the half-edge and its larger end, by a
+// counting sort on the smaller end (start[] is scratch of n_vertices + 1; it ends as the end
+// of every vertex's bucket) and an insertion sort on the larger end within each bucket.  The
+// keys are read once, in face order; K (uint32 when everything fits) halves the traffic of
+// the scatter.
+template <class K>
+struct HalfEdgeKey {
+  K hi, h;
+};
+
+template <class J, class K>
 void group_half_edges(const J* faces, std::int64_t nf, std::int64_t nv, std::int64_t* start,
-                      std::int64_t* order, std::int64_t* hi) {
+                      HalfEdgeKey<K>* ent) {
   for (std::int64_t v = 0; v <= nv; ++v) start[v] = 0;
   for (std::int64_t f = 0; f < nf; ++f) {
     const std::int64_t x = std::int64_t(faces[3 * f]), y = std::int64_t(faces[3 * f + 1]),
@@ -197,25 +204,62 @@ void group_half_edges(const J* faces, std::int64_t nf, std::int64_t nv, std::int
   for (std::int64_t h = 0; h < 3 * nf; ++h) {
     const std::int64_t s = std::int64_t(faces[h]);
     const std::int64_t d = std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]);
-    const std::int64_t pos = start[s < d ? s : d]++;
-    order[pos] = h;
-    hi[pos] = s < d ? d : s;
+    ent[start[s < d ? s : d]++] = {K(s < d ? d : s), K(h)};
   }
   std::int64_t begin = 0;
   for (std::int64_t v = 0; v < nv; ++v) {
     const std::int64_t end = start[v];
     for (std::int64_t i = begin + 1; i < end; ++i) {
-      const std::int64_t h = order[i], key = hi[i];
+      const HalfEdgeKey<K> e = ent[i];
       std::int64_t j = i - 1;
-      while (j >= begin && hi[j] > key) {
-        order[j + 1] = order[j];
-        hi[j + 1] = hi[j];
+      while (j >= begin && ent[j].hi > e.hi) {
+        ent[j + 1] = ent[j];
         --j;
       }
-      order[j + 1] = h;
-      hi[j + 1] = key;
+      ent[j + 1] = e;
     }
     begin = end;
+  }
+}
+
+// The pairs of the edges of two faces (twin[]), the half-edges of the edges of more than two
+// faces with their edge's number (group_h, group_id; edges numbered in key order), those of
+// them with src < dst (fwd), and the edges of one face (counted in lost).
+template <class J, class K>
+void group_edges(const J* faces, std::int64_t nf, std::int64_t nv, std::int64_t* twin,
+                 std::vector<std::int64_t>& group_h, std::vector<std::int64_t>& group_id,
+                 std::vector<std::int64_t>& fwd, std::int64_t& lost) {
+  const std::int64_t nh = 3 * nf;
+  std::vector<std::int64_t> start(static_cast<std::size_t>(nv) + 1);
+  Buf<HalfEdgeKey<K>> ent(static_cast<std::size_t>(nh), 0);
+  group_half_edges(faces, nf, nv, start.data(), ent.data());
+  std::int64_t gid = 0;
+  std::int64_t i = 0;
+  for (std::int64_t v = 0; v < nv; ++v) {
+    const std::int64_t end = start[std::size_t(v)];  // the end of vertex v's bucket
+    while (i < end) {
+      std::int64_t j = i + 1;
+      while (j < end && ent[std::size_t(j)].hi == ent[std::size_t(i)].hi) ++j;
+      const std::int64_t cnt = j - i;
+      if (cnt == 2) {
+        const std::int64_t h0 = std::int64_t(ent[std::size_t(i)].h);
+        const std::int64_t h1 = std::int64_t(ent[std::size_t(i) + 1].h);
+        twin[h0] = h1;
+        twin[h1] = h0;
+      } else if (cnt > 2) {
+        for (std::int64_t t = i; t < j; ++t) {
+          const std::int64_t h = std::int64_t(ent[std::size_t(t)].h);
+          group_h.push_back(h);
+          group_id.push_back(gid);
+          // src < dst: the larger end is the destination
+          if (std::int64_t(faces[h]) < std::int64_t(ent[std::size_t(t)].hi)) fwd.push_back(h);
+        }
+      } else {
+        ++lost;
+      }
+      ++gid;
+      i = j;
+    }
   }
 }
 
@@ -238,47 +282,22 @@ std::int64_t vertex_count(const J* faces, std::int64_t nh) {
 // every corner under "next corner around the vertex" when that map is a permutation (returns
 // false, lab untouched, otherwise: the caller runs the pointer doubling); group_h, group_id the
 // half-edges of the edges of more than two faces (in edge order) and their edge's number among
-// all edges; lost the count manifold.py warns about.
+// all edges; crowded (with lab) the edges among them whose pairs still join the same two
+// vertex copies (manifold._crowded); lost the count manifold.py warns about.
 template <class I, class J>
 bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
                      std::vector<std::int64_t>& group_h, std::vector<std::int64_t>& group_id,
-                     std::int64_t& lost) {
+                     std::vector<std::int64_t>& crowded, std::int64_t& lost) {
   const std::int64_t nh = 3 * fc.nf;
   const J* faces = fc.faces;
   const std::int64_t nv = vertex_count(faces, nh);
-  std::vector<std::int64_t> start(static_cast<std::size_t>(nv) + 1);
-  Buf<std::int64_t> order(static_cast<std::size_t>(nh), 0), hi(static_cast<std::size_t>(nh), 0);
-  group_half_edges(faces, fc.nf, nv, start.data(), order.data(), hi.data());
-  auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
-  auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
   for (std::int64_t h = 0; h < nh; ++h) twin[h] = h;
   lost = 0;
   std::vector<std::int64_t> fwd;
-  std::int64_t gid = 0;
-  std::int64_t i = 0;
-  for (std::int64_t v = 0; v < nv; ++v) {
-    const std::int64_t end = start[std::size_t(v)];  // the end of vertex v's bucket
-    while (i < end) {
-      std::int64_t j = i + 1;
-      while (j < end && hi[std::size_t(j)] == hi[std::size_t(i)]) ++j;
-      const std::int64_t cnt = j - i;
-      if (cnt == 2) {
-        twin[order[std::size_t(i)]] = order[std::size_t(i) + 1];
-        twin[order[std::size_t(i) + 1]] = order[std::size_t(i)];
-      } else if (cnt > 2) {
-        for (std::int64_t t = i; t < j; ++t) {
-          const std::int64_t h = order[std::size_t(t)];
-          group_h.push_back(h);
-          group_id.push_back(gid);
-          if (src(h) < dst(h)) fwd.push_back(h);
-        }
-      } else {
-        ++lost;
-      }
-      ++gid;
-      i = j;
-    }
-  }
+  if (nh < (std::int64_t(1) << 32) && nv < (std::int64_t(1) << 32))
+    group_edges<J, std::uint32_t>(faces, fc.nf, nv, twin, group_h, group_id, fwd, lost);
+  else
+    group_edges<J, std::uint64_t>(faces, fc.nf, nv, twin, group_h, group_id, fwd, lost);
   std::vector<std::int64_t> part(fwd.size());
   for (std::size_t i = 0; i < fwd.size(); ++i) part[i] = fc.solid_twin(fwd[i]);
   for (std::size_t i = 0; i < fwd.size(); ++i)
@@ -289,15 +308,17 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
     else
       ++lost;
   }
+  std::int64_t not_involution = 0;
   for (std::int64_t h = 0; h < nh; ++h)
-    if (twin[twin[h]] != h) ++lost;
+    if (twin[twin[h]] != h) ++not_involution;
+  lost += not_involution;
   // Fans: next(c) = the corner after twin[c] in its face (at c's vertex for a consistent
   // table); when a permutation, every orbit is labelled by its smallest corner.
   auto next = [&](std::int64_t c) {
     const std::int64_t t = twin[c];
     return t - t % 3 + (t % 3 + 1) % 3;
   };
-  {
+  if (not_involution) {  // (an involution makes next a permutation)
     std::vector<std::uint8_t> hit(std::size_t(nh), 0);
     for (std::int64_t c = 0; c < nh; ++c) {
       std::uint8_t& x = hit[std::size_t(next(c))];
@@ -313,6 +334,24 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
       lab[d] = c;
       d = next(d);
     } while (d != c);
+  }
+  // manifold._crowded on every group: the edges whose pairs (one half-edge h < twin[h] each)
+  // still join the same two vertex copies, ascending.
+  std::vector<std::pair<std::int64_t, std::int64_t>> ends;
+  for (std::size_t i = 0; i < group_h.size();) {
+    std::size_t j = i;
+    ends.clear();
+    bool same = false;
+    for (; j < group_h.size() && group_id[j] == group_id[i]; ++j) {
+      const std::int64_t h = group_h[j];
+      if (!(h < twin[h])) continue;
+      const std::int64_t u = lab[h], v = lab[h - h % 3 + (h % 3 + 1) % 3];
+      const std::pair<std::int64_t, std::int64_t> e{u < v ? u : v, u < v ? v : u};
+      for (const auto& o : ends) same = same || o == e;
+      ends.push_back(e);
+    }
+    if (same) crowded.push_back(group_id[i]);
+    i = j;
   }
   return true;
 }
