@@ -189,3 +189,94 @@ def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int64], dict(shape=
 
 @overload
 def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
+
+@overload
+def manifold_pairs(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:
+    """
+    The pairing of manifold.split_nonmanifold before its rounds.
+
+    ``faces`` (F, 3) outward boundary faces and ``face_cell`` (F,) their solid cells (both int32
+    or both int64); ``cells``, ``neighbors`` (T, 4) (both int32 or both int64) and ``solid`` (T,)
+    bool; all C-contiguous. Returns ``(twin, lab, group_h, group_id, crowded, lost, local,
+    map)``: ``twin`` (3 F,)
+    int64 the partner of every half-edge ``3 f + k`` (its edge's other half-edge when the edge
+    has two faces, else the one across its solid wedge); ``lab`` (3 F,) int64 the smallest corner
+    of every corner's fan, or None when "next corner around the vertex" is not a permutation;
+    ``group_h``, ``group_id`` int64 the half-edges of the edges of more than two faces, grouped by
+    edge, and the edge's rank among all edges; ``crowded`` int64 (None without ``lab``) the ranks
+    of those edges whose pairs still join the same two vertex copies (ascending); ``lost`` the
+    half-edges without a consistent partner; ``local`` (F,) int8 and ``map`` (4 T,) int32 the face map that
+    ``manifold_empty_twins`` reads (the column of each face's cell opposite it; 4 cell + column
+    -> face, checked on use). The same arrays as the numpy code in manifold.py. Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        Mismatched lengths or an index out of range (the caller then runs the numpy code).
+    RuntimeError
+        A walk around an edge that does not close (an inconsistent neighbour table).
+    """
+
+@overload
+def manifold_pairs(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...
+
+@overload
+def manifold_pairs(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...
+
+@overload
+def manifold_pairs(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...
+
+@overload
+def manifold_empty_twins(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], local: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu', writable=False)], map: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], h: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]:
+    """
+    manifold.empty_twins: the partner of each half-edge ``h``
+    ((m,) int64) across its empty wedge, -1 where none; ``local`` and ``map`` as
+    ``manifold_pairs`` returned them for these tables, other arguments as ``manifold_pairs``.
+    Releases the GIL.
+    """
+
+@overload
+def manifold_empty_twins(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], local: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu', writable=False)], map: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], h: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
+
+@overload
+def manifold_empty_twins(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], local: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu', writable=False)], map: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], h: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
+
+@overload
+def manifold_empty_twins(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], local: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu', writable=False)], map: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], h: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
+
+@overload
+def manifold_number_copies(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], lab: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:
+    """
+    The end of manifold.split_nonmanifold: one new vertex per fan (``lab`` (3 F,)
+    int64, every corner's fan root), numbered by input vertex, then by first corner. Returns
+    ``(new_faces, vertex)``: (F, 3) int64 and (V,) int64, the input vertex of each new vertex.
+    Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        ``lab`` of the wrong length or not orbit roots, a negative vertex.
+    """
+
+@overload
+def manifold_number_copies(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], lab: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...
+
+@overload
+def outward_faces(rows: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], tri_vertices: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], tri_tetra: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], tri_opposite: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:
+    """
+    boundary.boundary_faces on an exactly oriented triangulation.
+
+    For the triangles ``rows`` ((m,) int64) of the tables ``tri_vertices`` (F, 3),
+    ``tri_tetra``, ``tri_opposite`` (F, 2) over ``cells`` (T, 4) (one dtype, int32 or int64) with
+    ``solid`` (T,) bool: ``(faces, face_cell, face_opposite)``, (m, 3), (m,), (m,) int64, the
+    triangles turned to face out of their solid cell (read off the cell's vertex order, as
+    orient.faces_into), the cell and its vertex opposite the triangle. Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        Mismatched lengths or an index out of range.
+    """
+
+@overload
+def outward_faces(rows: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], tri_vertices: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], tri_tetra: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], tri_opposite: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...

@@ -495,7 +495,9 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
             return np.asarray(kernel.manifold_empty_twins(
                 fs, fcell, cs, nb, sol, local, fmap, np.ascontiguousarray(h, dtype=np.int64)))
         except ValueError:  # cannot happen after the pairing passed: numpy's, as before
-            fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
+            fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64),
+                        np.asarray(cells, dtype=np.int64), np.asarray(neighbors, dtype=np.int64),
+                        solid)
             return empty_twins(fc, h)
     return (np.asarray(twin), None if lab is None else np.asarray(lab),
             (np.asarray(gh), np.asarray(gid)), int(lost), empty,
@@ -534,19 +536,20 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     n_vertices = int(faces.max()) + 1
     kernel = _kernel_repair()
     paired = _pairs_kernel(kernel, faces, face_cell, cells, neighbors, solid)
+    empty: Callable[[NDArray[np.int64]], NDArray[np.int64]]
+    first_bad: NDArray[np.int64] | None = None
     if paired is None:
         fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
         twin, lab, groups, lost = _pairs_numpy(fc, faces, n_vertices)
-        first_bad = None
 
         def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
             return empty_twins(fc, h)
     else:
-        twin, lab, groups, lost, empty, first_bad = paired
+        twin, klab, groups, lost, empty, first_bad = paired
+        # without the kernel's labels (a broken table), numpy's pointer doubling
+        lab = fan_labels(faces, twin) if klab is None else klab
     if lost:  # cannot happen for a consistent table; never let it crash the mesh
         log.warning("%d half-edges found no consistent partner around their edge", lost)
-    if lab is None:
-        lab = fan_labels(faces, twin)
     solid_pair = twin.copy()
     n_groups = int(groups[1].max()) + 1 if len(groups[1]) else 0
     choice = np.zeros(n_groups, dtype=np.int64)

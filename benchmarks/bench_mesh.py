@@ -15,7 +15,8 @@ manifold, volume = shape volume) outside the timings.
 Targets: mesh(manifold=True) <= 0.25x the spectrum, mesh(manifold=False) <= 0.1x.
 ``--impl old new`` times the modules before issue 14 (``tests/_baseline``, with their own
 component labels) and the package's on the same spectrum, alternating, and says whether the
-meshes are identical.
+meshes are identical; ``numpy`` is the package without the kernel's mesh passes
+(``manifold_pairs``, ``outward_faces``...: the numpy fallback they replace).
 """
 
 from __future__ import annotations
@@ -39,11 +40,24 @@ sys.path.insert(0, str(ROOT))  # the package, and tests/_baseline for --impl old
 
 
 def _mesh_fn(impl: str):
-    """``(shape, manifold) -> mesh`` of the implementation: ``new`` (the package), ``old``
-    (tests/_baseline: the modules before issue 14, whose component labels came from the old
-    measures too)."""
+    """``(shape, manifold) -> mesh`` of the implementation: ``new`` (the package), ``numpy``
+    (the package without the kernel's repair and outward-face passes: their numpy fallback),
+    ``old`` (tests/_baseline: the modules before issue 14, whose component labels came from
+    the old measures too)."""
     if impl == "new":
         return lambda shape, manifold: shape.mesh(manifold=manifold)
+    if impl == "numpy":
+        from alphashape3d_plugins import boundary
+        from alphashape3d_plugins import manifold as manifold_mod
+
+        def numpy_path(shape, manifold):
+            saved = manifold_mod._kernel_repair, boundary._kernel_repair
+            manifold_mod._kernel_repair = boundary._kernel_repair = lambda: None
+            try:
+                return shape.mesh(manifold=manifold)
+            finally:
+                manifold_mod._kernel_repair, boundary._kernel_repair = saved
+        return numpy_path
     old_boundary = importlib.import_module("tests._baseline.boundary")
     old_measures = importlib.import_module("tests._baseline.measures")
 
@@ -113,8 +127,9 @@ def main() -> None:
     ap.add_argument("--n", nargs="+", type=float, default=[1e5])
     ap.add_argument("--kind", nargs="+", default=["cube"])
     ap.add_argument("--backend", default="cgal", choices=["scipy", "cgal"])
-    ap.add_argument("--impl", nargs="+", default=["new"], choices=["new", "old"],
-                    help="old: tests/_baseline (the modules before issue 14); 'old new' "
+    ap.add_argument("--impl", nargs="+", default=["new"], choices=["new", "numpy", "old"],
+                    help="old: tests/_baseline (the modules before issue 14); numpy: the "
+                         "package without the kernel's mesh passes (their fallback); 'old new' "
                          "times both on the same spectrum, alternating")
     ap.add_argument("--json", type=Path)
     ap.add_argument("--one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
