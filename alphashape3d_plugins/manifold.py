@@ -597,7 +597,11 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         else:
             choice[bad] += rng.integers(1, 1 << 20, len(bad))
         hs, ug, order, start, size = cyc
-        at, partner = _match(order, start, size, choice[ug])
+        # Re-match the bad edges only: every other edge of ``seen`` keeps the matching of its
+        # choice, which it has already (the solid pairing is choice 0; an edge's half-edges
+        # pair only among themselves), so matching all of ``seen`` would rewrite the same twins.
+        pos = np.searchsorted(ug, bad)
+        at, partner = _match(order, start[pos], size[pos], choice[bad])
         twin[hs[at]] = hs[partner]
         # Only the bad edges changed their pairing (every other edge of ``seen`` is matched
         # as before): relabel the fans at their vertices only, and check the edges there

@@ -74,9 +74,10 @@ def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
 
     pts = cloud(kind, n)
     out: dict = {"kind": kind, "n": n, "backend": backend, "impls": impls}
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     spec = AlphaSpectrum(pts, backend=backend)
     out["spectrum_s"] = time.perf_counter() - t
+    out["spectrum_cpu_s"] = time.process_time() - c
     alpha = float(np.quantile(spec.tetrahedra.rho, 0.6))
     out["alpha"] = alpha
     meshes = {}
@@ -88,9 +89,10 @@ def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
         for impl, fn in fns.items():
             spec.__dict__.pop("_measure_cache", None)
             shape = spec.at(alpha)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             mesh = fn(shape, manifold)
             out[f"{impl}_mesh_{key}_s"] = time.perf_counter() - t
+            out[f"{impl}_mesh_{key}_cpu_s"] = time.process_time() - c
             out[f"{impl}_ratio_{key}"] = out[f"{impl}_mesh_{key}_s"] / out["spectrum_s"]
             if manifold:
                 meshes[impl] = (mesh, shape)
@@ -101,9 +103,10 @@ def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
         for impl, fn in fns.items():
             shape = spec.at(alpha)
             _ = (shape.triangles.state, shape.tetrahedra.state, shape.components)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             fn(shape, manifold)
             out[f"{impl}_own_{key}_s"] = time.perf_counter() - t
+            out[f"{impl}_own_{key}_cpu_s"] = time.process_time() - c
             out[f"{impl}_own_ratio_{key}"] = out[f"{impl}_own_{key}_s"] / out["spectrum_s"]
     mesh, shape = meshes[impls[-1]]
     if len(impls) > 1:
@@ -161,6 +164,18 @@ def main() -> None:
                   f"{r['closed_oriented_manifold']} ({r['non_manifold_edges']} edges, "
                   f"{r['non_manifold_vertices']} vertices) | {r['volume_rel_err']:.1e} | "
                   f"{r['peak_mb']:.0f} |")
+    # CPU seconds of this process (all threads): less disturbed than wall time by other
+    # processes on a shared machine (the spectrum's threaded passes count every thread).
+    print("\n| cloud | n | impl | spectrum CPU s | mesh() CPU s | mesh(manifold=False) CPU s "
+          "| own mesh() CPU s | own manifold=False CPU s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        for impl in r["impls"]:
+            cpu = [r[f"{impl}_{k}_cpu_s"] for k in ("mesh_manifold", "mesh_raw",
+                                                     "own_manifold", "own_raw")]
+            print(f"| {r['kind']} | {r['n']:.0e} | {impl} | {r['spectrum_cpu_s']:.2f} | "
+                  + " | ".join(f"{x:.3f}" for x in cpu) + " |")
+    for r in rows:
         for k, v in r.items():
             if k.startswith("same_as_"):
                 print(f"\n{r['kind']} {r['n']:.0e}: new mesh identical to {k[8:]}: {v}")

@@ -545,7 +545,7 @@ ValueError
 
 // ---- manifold.hpp: the manifold repair and the outward faces of a mesh() ---------------------
 // (kept in one block at the end of the file; see manifold.hpp)
-#include <cstring>
+#include <utility>
 #include <vector>
 
 #include "manifold.hpp"
@@ -555,10 +555,15 @@ namespace {
 template <class T, std::int64_t... S>
 using In = nb::ndarray<const T, nb::shape<S...>, nb::c_contig, nb::device::cpu>;
 
-NpArray<std::int64_t> vector_to_numpy(const std::vector<std::int64_t>& v) {
-  Buf<std::int64_t> buf(v.size(), 0);
-  if (!v.empty()) std::memcpy(buf.data(), v.data(), v.size() * sizeof(std::int64_t));
-  return to_numpy(buf);
+// Hand a vector to numpy without a copy (the array owns the moved vector).
+NpArray<std::int64_t> vector_to_numpy(std::vector<std::int64_t>& v) {
+  auto* owned = new std::vector<std::int64_t>(std::move(v));
+  if (owned->empty()) owned->reserve(1);  // a valid pointer for an empty array
+  nb::capsule owner(owned, [](void* p) noexcept {
+    delete static_cast<std::vector<std::int64_t>*>(p);
+  });
+  std::size_t shape[1] = {owned->size()};
+  return NpArray<std::int64_t>(owned->data(), 1, shape, owner);
 }
 
 template <class I, class J>
