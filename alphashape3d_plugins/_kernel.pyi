@@ -245,12 +245,13 @@ def manifold_empty_twins(faces: Annotated[NDArray[numpy.int64], dict(shape=(None
 def manifold_empty_twins(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], face_cell: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], neighbors: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], local: Annotated[NDArray[numpy.int8], dict(shape=(None,), order='C', device='cpu', writable=False)], map: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], h: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]: ...
 
 @overload
-def manifold_number_copies(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], lab: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:
+def manifold_number_copies(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], lab: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> object:
     """
     The end of manifold.split_nonmanifold: one new vertex per fan (``lab`` (3 F,)
     int64, every corner's fan root), numbered by input vertex, then by first corner. Returns
-    ``(new_faces, vertex)``: (F, 3) int64 and (V,) int64, the input vertex of each new vertex.
-    Releases the GIL.
+    ``(new_faces, vertex)``: (F, 3) int64 and (V,) int64, the input vertex of each new vertex;
+    None when some corner's root lies at another vertex (manifold._keep_fans_at_their_vertex
+    first). Releases the GIL.
 
     Raises
     ------
@@ -259,7 +260,7 @@ def manifold_number_copies(faces: Annotated[NDArray[numpy.int64], dict(shape=(No
     """
 
 @overload
-def manifold_number_copies(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], lab: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...
+def manifold_number_copies(faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], lab: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> object: ...
 
 @overload
 def outward_faces(rows: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], tri_vertices: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], tri_tetra: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], tri_opposite: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple:

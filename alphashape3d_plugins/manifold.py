@@ -353,6 +353,14 @@ def _crowded(faces: NDArray[np.int64], twin: NDArray[np.int64], lab: NDArray[np.
     return np.unique(g[1:][same])
 
 
+def _all_in(values: NDArray[np.int64], sorted_set: NDArray[np.int64]) -> bool:
+    """``np.isin(values, sorted_set).all()`` for a sorted ``sorted_set`` (a search, no sort)."""
+    if not len(sorted_set):
+        return not len(values)
+    pos = np.minimum(np.searchsorted(sorted_set, values), len(sorted_set) - 1)
+    return bool(np.array_equal(sorted_set[pos], values))
+
+
 def _matchings(n: int) -> list[tuple[int, ...]]:
     """Every non-crossing perfect matching of ``n`` points on a circle, as a partner table;
     the two rotations (pairs (0, 1), (2, 3)... and (1, 2), (3, 4)...) first."""
@@ -570,7 +578,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             bad = _crowded(faces, twin, lab, check)
         if not len(bad):
             break
-        if cyc is None or not np.isin(bad, seen).all():
+        if cyc is None or not _all_in(bad, seen):
             # the cyclic order of the faces at every crowded edge seen so far
             seen = np.union1d(seen, bad)
             sel = np.isin(groups[1], seen)
@@ -619,14 +627,19 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     left = _crowded(faces, twin, lab, check)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))
-    lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
-    # Number the copies: by input vertex, then by first corner.
+    # Number the copies: by input vertex, then by first corner (the kernel checks that every
+    # fan stays at its vertex; where one does not, _keep_fans_at_their_vertex first).
     if kernel is not None:
         try:
-            new_faces, vertex = kernel.manifold_number_copies(faces, lab)
-            return np.asarray(new_faces), np.asarray(vertex)
+            numbered = kernel.manifold_number_copies(faces, lab)
+            if numbered is None:
+                lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
+                numbered = kernel.manifold_number_copies(faces, lab)
+            if numbered is not None:
+                return np.asarray(numbered[0]), np.asarray(numbered[1])
         except ValueError:
             pass  # labels that are not orbit roots (cannot happen): numpy's numbering
+    lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
     roots = np.flatnonzero(lab == np.arange(len(lab)))
     vert = faces.ravel()[roots]
     order = np.argsort(vert, kind="stable")

@@ -181,6 +181,9 @@ def test_kernel_refuses_bad_tables_and_the_numpy_code_runs(monkeypatch):  # type
     with pytest.raises(ValueError, match="local and map"):
         kernel.manifold_empty_twins(faces, fcell, cells, nb, solid, local, fmap[:-1],
                                     np.array([0]))
+    mixed = np.arange(3 * len(faces))
+    mixed[1] = 0  # a root at another vertex (faces[0, 0] != faces[0, 1])
+    assert kernel.manifold_number_copies(faces, mixed) is None
     with pytest.raises(ValueError, match="orbit roots"):
         kernel.manifold_number_copies(faces, (np.arange(3 * len(faces)) + 1) % (3 * len(faces)))
     # a neighbour beyond the table: the kernel refuses it, the numpy code decides (as before)
@@ -257,3 +260,33 @@ def test_random_shapes_kernel_equal_numpy(backend, seed, n, q, grid, monkeypatch
     spec = AlphaSpectrum(pts, backend=backend)
     rho = spec.tetrahedra.rho[np.isfinite(spec.tetrahedra.rho)]
     _meshes_equal(spec.at(float(np.quantile(rho, q))), monkeypatch)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_broken_neighbour_tables_kernel_equal_numpy(seed, monkeypatch, caplog):  # type: ignore[no-untyped-def]
+    """Neighbour tables that are not a consistent complex (entries replaced by other cells):
+    the walks end at unrelated faces, twin is not an involution (the pointer-doubling fans),
+    fans leave their vertex (left unsplit). The kernel path must still give numpy's result,
+    or the same exception."""
+    rng = np.random.default_rng(seed)
+    _, pts, cells, solid = COMPLEXES[-1 - seed % 6]
+    nb, faces, fcell = _outward(pts, cells, solid)
+    bad = nb.copy()
+    hit = rng.random(bad.shape) < 0.15
+    bad[hit] = rng.integers(-1, len(cells), int(hit.sum()))
+
+    def run() -> tuple[object, ...]:
+        try:
+            return tuple(split_nonmanifold(faces, fcell, cells, bad, solid))
+        except (RuntimeError, IndexError) as e:
+            return (type(e),)
+
+    with numpy_only(monkeypatch):
+        want = run()
+    got = run()
+    assert len(got) == len(want)
+    for g, w in zip(got, want, strict=True):
+        if isinstance(w, np.ndarray):
+            np.testing.assert_array_equal(g, w)
+        else:
+            assert g is w

@@ -648,16 +648,18 @@ NpArray<std::int64_t> manifold_empty_twins_py(In<J, -1, 3> faces, In<J, -1> face
 }
 
 template <class J>
-nb::tuple manifold_number_copies_py(In<J, -1, 3> faces, In<std::int64_t, -1> lab) {
+nb::object manifold_number_copies_py(In<J, -1, 3> faces, In<std::int64_t, -1> lab) {
   const std::int64_t nf = std::int64_t(faces.shape(0));
   if (std::int64_t(lab.shape(0)) != 3 * nf)
     throw std::invalid_argument("lab: expected 3 entries per face");
   Buf<std::int64_t> new_faces(std::size_t(nf), 3);
   std::vector<std::int64_t> vertex;
+  bool ok;
   {
     nb::gil_scoped_release release;
-    repair::number_copies(faces.data(), nf, lab.data(), new_faces.data(), vertex);
+    ok = repair::number_copies(faces.data(), nf, lab.data(), new_faces.data(), vertex);
   }
+  if (!ok) return nb::none();
   return nb::make_tuple(to_numpy(new_faces), vector_to_numpy(vertex));
 }
 
@@ -736,8 +738,9 @@ Releases the GIL.
   m.def("manifold_number_copies", &manifold_number_copies_py<std::int64_t>, "faces"_a, "lab"_a,
         R"doc(The end of manifold.split_nonmanifold: one new vertex per fan (``lab`` (3 F,)
 int64, every corner's fan root), numbered by input vertex, then by first corner. Returns
-``(new_faces, vertex)``: (F, 3) int64 and (V,) int64, the input vertex of each new vertex.
-Releases the GIL.
+``(new_faces, vertex)``: (F, 3) int64 and (V,) int64, the input vertex of each new vertex;
+None when some corner's root lies at another vertex (manifold._keep_fans_at_their_vertex
+first). Releases the GIL.
 
 Raises
 ------

@@ -358,16 +358,15 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
 
 // The end of manifold.split_nonmanifold: the copies of the vertices numbered by input vertex,
 // then by first corner (a stable counting sort of the fans' roots by vertex).  new_faces[]
-// (3 F) the corners' copies, vertex[] (count returned) the input vertex of each copy.
+// (3 F) the corners' copies, vertex[] the input vertex of each copy.  Returns false (outputs
+// unspecified) when some corner's fan root lies at another vertex: the caller then runs
+// manifold._keep_fans_at_their_vertex and numbers again.  Labels that are not fan roots
+// (lab[lab[c]] != lab[c]) throw.
 template <class J>
-std::int64_t number_copies(const J* faces, std::int64_t nf, const std::int64_t* lab,
-                           std::int64_t* new_faces, std::vector<std::int64_t>& vertex) {
+bool number_copies(const J* faces, std::int64_t nf, const std::int64_t* lab,
+                   std::int64_t* new_faces, std::vector<std::int64_t>& vertex) {
   const std::int64_t nh = 3 * nf;
   const std::int64_t nv = vertex_count(faces, nh);
-  for (std::int64_t c = 0; c < nh; ++c) {
-    const std::int64_t r = lab[c];
-    if (r < 0 || r >= nh || lab[r] != r) out_of_range("fan labels (not orbit roots)", c);
-  }
   std::vector<std::int64_t> pos(std::size_t(nv) + 1, 0);
   std::int64_t n_roots = 0;
   for (std::int64_t c = 0; c < nh; ++c)
@@ -377,7 +376,8 @@ std::int64_t number_copies(const J* faces, std::int64_t nf, const std::int64_t* 
     }
   for (std::int64_t v = 0; v < nv; ++v) pos[std::size_t(v) + 1] += pos[std::size_t(v)];
   vertex.assign(std::size_t(n_roots), 0);
-  // new_faces[] holds each root's rank first (roots only), then every corner's.
+  // new_faces[] holds each root's rank first (roots only), then every corner's (in place: a
+  // root's entry keeps its rank, as its own root).
   for (std::int64_t c = 0; c < nh; ++c)
     if (lab[c] == c) {
       const std::int64_t v = std::int64_t(faces[c]);
@@ -385,8 +385,13 @@ std::int64_t number_copies(const J* faces, std::int64_t nf, const std::int64_t* 
       vertex[std::size_t(rank)] = v;
       new_faces[c] = rank;
     }
-  for (std::int64_t c = 0; c < nh; ++c) new_faces[c] = new_faces[lab[c]];
-  return n_roots;
+  for (std::int64_t c = 0; c < nh; ++c) {
+    const std::int64_t r = lab[c];
+    if (r < 0 || r >= nh || lab[r] != r) out_of_range("fan labels (not orbit roots)", c);
+    if (faces[r] != faces[c]) return false;
+    new_faces[c] = new_faces[r];
+  }
+  return true;
 }
 
 // boundary.boundary_faces with an exact triangulation (orient.outward_flip, exact=True): for
