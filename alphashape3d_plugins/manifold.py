@@ -29,6 +29,8 @@ H. Edelsbrunner and E. P. Mücke, Three-dimensional alpha shapes, ACM Trans. Gra
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +44,24 @@ log = logging.getLogger(__name__)
 
 #: Safety bound on the number of cells around one edge (a walk of more steps is a broken table).
 MAX_CYCLE = 1 << 16
+
+
+def _kernel_repair() -> Any:
+    """The compiled kernel if it has the repair passes (``manifold_pairs``; an older build may
+    not), else None: then the numpy code below runs (the oracle the kernel is tested against,
+    tests/test_mesh.py)."""
+    from .backends.cgal import load_kernel  # on use: backends imports delaunay
+
+    mod = load_kernel()
+    return mod if mod is not None and hasattr(mod, "manifold_pairs") else None
+
+
+def _same_index_dtype(*arrays: NDArray[np.integer]) -> tuple[NDArray[np.integer], ...]:
+    """The arrays as one index dtype the kernel takes: int32 when all are (no copy), else
+    int64; C-contiguous (no copy when they are)."""
+    if all(a.dtype == np.int32 for a in arrays):
+        return tuple(np.ascontiguousarray(a) for a in arrays)
+    return tuple(np.ascontiguousarray(a, dtype=np.int64) for a in arrays)
 
 
 def _local(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -275,17 +295,19 @@ def _ranges(lo: NDArray[np.int64], hi: NDArray[np.int64]) -> NDArray[np.int64]:
 
 
 def _relabel_closed(twin: NDArray[np.int64], lab: NDArray[np.int64],
-                    corners: NDArray[np.int64], fallback: NDArray[np.int64],
-                    local: NDArray[np.int64]) -> None:
+                    corners: NDArray[np.int64], fallback: NDArray[np.int64]) -> None:
     """Relabel the fans of ``corners`` (sorted, all corners at some vertices) when the set is
     closed under "next corner around the vertex" (always, for a consistent table: the orbits
-    are then the same as within any larger closed set); else the whole ``fallback`` set."""
+    are then the same as within any larger closed set); else the whole ``fallback`` set
+    (sorted)."""
     t = twin[corners]
     nxt = 3 * (t // 3) + (t % 3 + 1) % 3
     pos = np.minimum(np.searchsorted(corners, nxt), max(len(corners) - 1, 0))
     if len(corners) and np.array_equal(corners[pos], nxt):
         _relabel_fans(twin, lab, corners)
-    else:
+    else:  # the position of every corner in ``fallback`` (made here: never, for a consistent table)
+        local = np.full(len(twin), -1, dtype=np.int64)
+        local[fallback] = np.arange(len(fallback))
         _relabel_fans(twin, lab, fallback, local)
 
 
@@ -329,6 +351,14 @@ def _crowded(faces: NDArray[np.int64], twin: NDArray[np.int64], lab: NDArray[np.
     g, lo, hi = grp[key], lo[key], hi[key]
     same = (g[1:] == g[:-1]) & (lo[1:] == lo[:-1]) & (hi[1:] == hi[:-1])
     return np.unique(g[1:][same])
+
+
+def _all_in(values: NDArray[np.int64], sorted_set: NDArray[np.int64]) -> bool:
+    """``np.isin(values, sorted_set).all()`` for a sorted ``sorted_set`` (a search, no sort)."""
+    if not len(sorted_set):
+        return not len(values)
+    pos = np.minimum(np.searchsorted(sorted_set, values), len(sorted_set) - 1)
+    return bool(np.array_equal(sorted_set[pos], values))
 
 
 def _matchings(n: int) -> list[tuple[int, ...]]:
@@ -417,6 +447,71 @@ def _edges(faces: NDArray[np.int64], n_vertices: int
     order, start, count, _, _ = half_edges(faces, n_vertices)
     return order, start, count
 
+def _pairs_numpy(fc: _Faces, faces: NDArray[np.int64], n_vertices: int
+                 ) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                            tuple[NDArray[np.int64], NDArray[np.int64]], int]:
+    """The pairing before the rounds, in numpy: ``(twin, lab, groups, lost)`` (see
+    :func:`split_nonmanifold`; the kernel's ``manifold_pairs`` computes the same)."""
+    order, start, count = _edges(faces, n_vertices)
+    twin = np.arange(3 * len(faces), dtype=np.int64)
+    # Edges of two faces: the two half-edges pair (the one cycle has one solid wedge).
+    two = start[count == 2]
+    twin[order[two]], twin[order[two + 1]] = order[two + 1], order[two]
+    # Edges of 2k > 2 faces: walk each solid wedge once, from its half-edge with src < dst.
+    many = count > 2
+    gid = np.repeat(np.arange(len(count)), count)
+    sel = many[gid]
+    groups = (order[sel], gid[sel])
+    hs = groups[0]
+    hf, hk = np.divmod(hs, 3)
+    fwd = hs[faces[hf, hk] < faces[hf, (hk + 1) % 3]]
+    part = _solid(fc, fwd)
+    ok = part >= 0
+    twin[fwd[ok]] = part[ok]
+    twin[part[ok]] = fwd[ok]
+    lost = np.count_nonzero(twin[twin] != np.arange(len(twin))) + np.count_nonzero(
+        (count != 2) & ~many) + np.count_nonzero(~ok)
+    return twin, fan_labels(faces, twin), groups, int(lost)
+
+
+def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.integer],
+                  cells: NDArray[np.integer], neighbors: NDArray[np.integer],
+                  solid: NDArray[np.bool_]
+                  ) -> tuple[NDArray[np.int64], NDArray[np.int64] | None,
+                             tuple[NDArray[np.int64], NDArray[np.int64]], int,
+                             Callable[[NDArray[np.int64]], NDArray[np.int64]],
+                             NDArray[np.int64] | None] | None:
+    """:func:`_pairs_numpy` by the kernel's one pass (``lab`` None when the fans are not a
+    permutation: the caller runs :func:`fan_labels`), :func:`empty_twins` of half-edges on the
+    same face map, and the first round's ``_crowded(faces, twin, lab, groups)`` (None without
+    ``lab``); None without the kernel or when it refuses the tables (an index out
+    of range: the numpy code then runs, as before)."""
+    if kernel is None:
+        return None
+    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
+    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    sol = np.ascontiguousarray(solid, dtype=bool)
+    try:
+        twin, lab, gh, gid, crowded, lost, local, fmap = kernel.manifold_pairs(fs, fcell, cs,
+                                                                               nb, sol)
+    except ValueError:
+        return None
+
+    def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
+        """:func:`empty_twins` by the kernel, on the face map of the pairing."""
+        try:
+            return np.asarray(kernel.manifold_empty_twins(
+                fs, fcell, cs, nb, sol, local, fmap, np.ascontiguousarray(h, dtype=np.int64)))
+        except ValueError:  # cannot happen after the pairing passed: numpy's, as before
+            fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64),
+                        np.asarray(cells, dtype=np.int64), np.asarray(neighbors, dtype=np.int64),
+                        solid)
+            return empty_twins(fc, h)
+    return (np.asarray(twin), None if lab is None else np.asarray(lab),
+            (np.asarray(gh), np.asarray(gid)), int(lost), empty,
+            None if crowded is None else np.asarray(crowded))
+
+
 
 def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
                       cells: NDArray[np.int64], neighbors: NDArray[np.int64],
@@ -446,30 +541,23 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     faces = np.ascontiguousarray(faces, dtype=np.int64)
     if not len(faces):
         return faces.reshape(0, 3), np.zeros(0, dtype=np.int64)
-    fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
     n_vertices = int(faces.max()) + 1
-    order, start, count = _edges(faces, n_vertices)
-    twin = np.arange(3 * len(faces), dtype=np.int64)
-    # Edges of two faces: the two half-edges pair (the one cycle has one solid wedge).
-    two = start[count == 2]
-    twin[order[two]], twin[order[two + 1]] = order[two + 1], order[two]
-    # Edges of 2k > 2 faces: walk each solid wedge once, from its half-edge with src < dst.
-    many = count > 2
-    gid = np.repeat(np.arange(len(count)), count)
-    sel = many[gid]
-    groups = (order[sel], gid[sel])
-    hs = groups[0]
-    hf, hk = np.divmod(hs, 3)
-    fwd = hs[faces[hf, hk] < faces[hf, (hk + 1) % 3]]
-    part = _solid(fc, fwd)
-    ok = part >= 0
-    twin[fwd[ok]] = part[ok]
-    twin[part[ok]] = fwd[ok]
-    lost = np.count_nonzero(twin[twin] != np.arange(len(twin))) + np.count_nonzero(
-        (count != 2) & ~many) + np.count_nonzero(~ok)
+    kernel = _kernel_repair()
+    paired = _pairs_kernel(kernel, faces, face_cell, cells, neighbors, solid)
+    empty: Callable[[NDArray[np.int64]], NDArray[np.int64]]
+    first_bad: NDArray[np.int64] | None = None
+    if paired is None:
+        fc = _Faces(faces, np.asarray(face_cell, dtype=np.int64), cells, neighbors, solid)
+        twin, lab, groups, lost = _pairs_numpy(fc, faces, n_vertices)
+
+        def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
+            return empty_twins(fc, h)
+    else:
+        twin, klab, groups, lost, empty, first_bad = paired
+        # without the kernel's labels (a broken table), numpy's pointer doubling
+        lab = fan_labels(faces, twin) if klab is None else klab
     if lost:  # cannot happen for a consistent table; never let it crash the mesh
         log.warning("%d half-edges found no consistent partner around their edge", lost)
-    lab = fan_labels(faces, twin)
     solid_pair = twin.copy()
     n_groups = int(groups[1].max()) + 1 if len(groups[1]) else 0
     choice = np.zeros(n_groups, dtype=np.int64)
@@ -477,21 +565,25 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     cyc = None
     check = groups
     src_of = faces.ravel()
+    group_ends: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None
     # Re-pairings at nearby edges interact (they share vertices): a deterministic stepping of
     # every bad edge's matching can cycle in lockstep (measured at 1e6 points: two edges of
     # six faces and two of four, period five), so after the first step (the empty-wedge
     # rotation, which settles nearly all) the next matching is drawn at random (seeded).
     rng = np.random.default_rng(0)
     for rnd in range(96):
-        bad = _crowded(faces, twin, lab, check)
+        if rnd == 0 and first_bad is not None:
+            bad = first_bad  # the kernel's, on the same twin, lab and groups
+        else:
+            bad = _crowded(faces, twin, lab, check)
         if not len(bad):
             break
-        if cyc is None or not np.isin(bad, seen).all():
+        if cyc is None or not _all_in(bad, seen):
             # the cyclic order of the faces at every crowded edge seen so far
             seen = np.union1d(seen, bad)
             sel = np.isin(groups[1], seen)
             hs, gs = groups[0][sel], groups[1][sel]
-            cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty_twins(fc, hs)))
+            cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty(hs)))
             cyc_gs = gs
             # What the rounds touch lies at the vertices of ``seen``: its corners (grouped by
             # vertex, to pick those of a few vertices) and the edges near them are passes over
@@ -499,12 +591,12 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             vm = np.zeros(n_vertices, dtype=bool)
             vm[src_of[hs]] = True
             at_seen = np.flatnonzero(vm[src_of])
-            local = np.full(len(src_of), -1, dtype=np.int64)
-            local[at_seen] = np.arange(len(at_seen))
             by_vertex = at_seen[np.argsort(src_of[at_seen], kind="stable")]
             by_vertex_v = src_of[by_vertex]
-            f0, k0 = np.divmod(groups[0], 3)
-            near = vm[src_of[groups[0]]] | vm[faces[f0, (k0 + 1) % 3]]
+            if group_ends is None:
+                f0, k0 = np.divmod(groups[0], 3)
+                group_ends = (src_of[groups[0]], faces[f0, (k0 + 1) % 3])
+            near = vm[group_ends[0]] | vm[group_ends[1]]
             check_near = (groups[0][near], groups[1][near])
             nf0, nk0 = np.divmod(check_near[0], 3)
             near_ends = (src_of[check_near[0]], faces[nf0, (nk0 + 1) % 3])
@@ -513,7 +605,11 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         else:
             choice[bad] += rng.integers(1, 1 << 20, len(bad))
         hs, ug, order, start, size = cyc
-        at, partner = _match(order, start, size, choice[ug])
+        # Re-match the bad edges only: every other edge of ``seen`` keeps the matching of its
+        # choice, which it has already (the solid pairing is choice 0; an edge's half-edges
+        # pair only among themselves), so matching all of ``seen`` would rewrite the same twins.
+        pos = np.searchsorted(ug, bad)
+        at, partner = _match(order, start[pos], size[pos], choice[bad])
         twin[hs[at]] = hs[partner]
         # Only the bad edges changed their pairing (every other edge of ``seen`` is matched
         # as before): relabel the fans at their vertices only, and check the edges there
@@ -523,7 +619,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         lo = np.searchsorted(by_vertex_v, moved, side="left")
         hi = np.searchsorted(by_vertex_v, moved, side="right")
         corners = np.sort(by_vertex[_ranges(lo, hi)])
-        _relabel_closed(twin, lab, corners, at_seen, local)
+        _relabel_closed(twin, lab, corners, at_seen)
         vmoved = np.zeros(n_vertices, dtype=bool)
         vmoved[moved] = True
         pick = vmoved[near_ends[0]] | vmoved[near_ends[1]]
@@ -531,8 +627,19 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     left = _crowded(faces, twin, lab, check)
     if len(left):
         log.warning("%d edges keep more than two faces after the repair", len(left))
+    # Number the copies: by input vertex, then by first corner (the kernel checks that every
+    # fan stays at its vertex; where one does not, _keep_fans_at_their_vertex first).
+    if kernel is not None:
+        try:
+            numbered = kernel.manifold_number_copies(faces, lab)
+            if numbered is None:
+                lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
+                numbered = kernel.manifold_number_copies(faces, lab)
+            if numbered is not None:
+                return np.asarray(numbered[0]), np.asarray(numbered[1])
+        except ValueError:
+            pass  # labels that are not orbit roots (cannot happen): numpy's numbering
     lab = _keep_fans_at_their_vertex(faces.ravel(), lab, n_vertices)
-    # Number the copies: by input vertex, then by first corner.
     roots = np.flatnonzero(lab == np.arange(len(lab)))
     vert = faces.ravel()[roots]
     order = np.argsort(vert, kind="stable")

@@ -15,7 +15,8 @@ manifold, volume = shape volume) outside the timings.
 Targets: mesh(manifold=True) <= 0.25x the spectrum, mesh(manifold=False) <= 0.1x.
 ``--impl old new`` times the modules before issue 14 (``tests/_baseline``, with their own
 component labels) and the package's on the same spectrum, alternating, and says whether the
-meshes are identical.
+meshes are identical; ``numpy`` is the package without the kernel's mesh passes
+(``manifold_pairs``, ``outward_faces``...: the numpy fallback they replace).
 """
 
 from __future__ import annotations
@@ -39,11 +40,24 @@ sys.path.insert(0, str(ROOT))  # the package, and tests/_baseline for --impl old
 
 
 def _mesh_fn(impl: str):
-    """``(shape, manifold) -> mesh`` of the implementation: ``new`` (the package), ``old``
-    (tests/_baseline: the modules before issue 14, whose component labels came from the old
-    measures too)."""
+    """``(shape, manifold) -> mesh`` of the implementation: ``new`` (the package), ``numpy``
+    (the package without the kernel's repair and outward-face passes: their numpy fallback),
+    ``old`` (tests/_baseline: the modules before issue 14, whose component labels came from
+    the old measures too)."""
     if impl == "new":
         return lambda shape, manifold: shape.mesh(manifold=manifold)
+    if impl == "numpy":
+        from alphashape3d_plugins import boundary
+        from alphashape3d_plugins import manifold as manifold_mod
+
+        def numpy_path(shape, manifold):
+            saved = manifold_mod._kernel_repair, boundary._kernel_repair
+            manifold_mod._kernel_repair = boundary._kernel_repair = lambda: None
+            try:
+                return shape.mesh(manifold=manifold)
+            finally:
+                manifold_mod._kernel_repair, boundary._kernel_repair = saved
+        return numpy_path
     old_boundary = importlib.import_module("tests._baseline.boundary")
     old_measures = importlib.import_module("tests._baseline.measures")
 
@@ -60,9 +74,10 @@ def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
 
     pts = cloud(kind, n)
     out: dict = {"kind": kind, "n": n, "backend": backend, "impls": impls}
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     spec = AlphaSpectrum(pts, backend=backend)
     out["spectrum_s"] = time.perf_counter() - t
+    out["spectrum_cpu_s"] = time.process_time() - c
     alpha = float(np.quantile(spec.tetrahedra.rho, 0.6))
     out["alpha"] = alpha
     meshes = {}
@@ -74,9 +89,10 @@ def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
         for impl, fn in fns.items():
             spec.__dict__.pop("_measure_cache", None)
             shape = spec.at(alpha)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             mesh = fn(shape, manifold)
             out[f"{impl}_mesh_{key}_s"] = time.perf_counter() - t
+            out[f"{impl}_mesh_{key}_cpu_s"] = time.process_time() - c
             out[f"{impl}_ratio_{key}"] = out[f"{impl}_mesh_{key}_s"] / out["spectrum_s"]
             if manifold:
                 meshes[impl] = (mesh, shape)
@@ -87,9 +103,10 @@ def run_one(kind: str, n: int, backend: str, impls: list[str]) -> dict:
         for impl, fn in fns.items():
             shape = spec.at(alpha)
             _ = (shape.triangles.state, shape.tetrahedra.state, shape.components)
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             fn(shape, manifold)
             out[f"{impl}_own_{key}_s"] = time.perf_counter() - t
+            out[f"{impl}_own_{key}_cpu_s"] = time.process_time() - c
             out[f"{impl}_own_ratio_{key}"] = out[f"{impl}_own_{key}_s"] / out["spectrum_s"]
     mesh, shape = meshes[impls[-1]]
     if len(impls) > 1:
@@ -113,8 +130,9 @@ def main() -> None:
     ap.add_argument("--n", nargs="+", type=float, default=[1e5])
     ap.add_argument("--kind", nargs="+", default=["cube"])
     ap.add_argument("--backend", default="cgal", choices=["scipy", "cgal"])
-    ap.add_argument("--impl", nargs="+", default=["new"], choices=["new", "old"],
-                    help="old: tests/_baseline (the modules before issue 14); 'old new' "
+    ap.add_argument("--impl", nargs="+", default=["new"], choices=["new", "numpy", "old"],
+                    help="old: tests/_baseline (the modules before issue 14); numpy: the "
+                         "package without the kernel's mesh passes (their fallback); 'old new' "
                          "times both on the same spectrum, alternating")
     ap.add_argument("--json", type=Path)
     ap.add_argument("--one", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
@@ -146,6 +164,18 @@ def main() -> None:
                   f"{r['closed_oriented_manifold']} ({r['non_manifold_edges']} edges, "
                   f"{r['non_manifold_vertices']} vertices) | {r['volume_rel_err']:.1e} | "
                   f"{r['peak_mb']:.0f} |")
+    # CPU seconds of this process (all threads): less disturbed than wall time by other
+    # processes on a shared machine (the spectrum's threaded passes count every thread).
+    print("\n| cloud | n | impl | spectrum CPU s | mesh() CPU s | mesh(manifold=False) CPU s "
+          "| own mesh() CPU s | own manifold=False CPU s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        for impl in r["impls"]:
+            cpu = [r[f"{impl}_{k}_cpu_s"] for k in ("mesh_manifold", "mesh_raw",
+                                                     "own_manifold", "own_raw")]
+            print(f"| {r['kind']} | {r['n']:.0e} | {impl} | {r['spectrum_cpu_s']:.2f} | "
+                  + " | ".join(f"{x:.3f}" for x in cpu) + " |")
+    for r in rows:
         for k, v in r.items():
             if k.startswith("same_as_"):
                 print(f"\n{r['kind']} {r['n']:.0e}: new mesh identical to {k[8:]}: {v}")
