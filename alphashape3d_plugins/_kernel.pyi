@@ -8,7 +8,7 @@ import numpy
 from numpy.typing import NDArray
 
 
-def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], *, parallel: bool | None = None, timings: bool = False) -> dict:
+def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], *, parallel: bool | None = None, timings: bool = False, wide: bool = False) -> dict:
     """
     Delaunay tables and alpha intervals of the points.
 
@@ -27,11 +27,16 @@ def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), ord
         computed from another first vertex). Ignored when built without TBB.
     timings : bool, keyword-only
         Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks).
+    wide : bool, keyword-only
+        int64 index columns even where int32 would do (the tests compare both).
 
     Returns
     -------
     dict of ndarray
-        ``tetra_vertices`` (T, 4) int64 positively oriented, ``tetra_neighbors`` (T, 4) int64
+        Index columns (``tetra_vertices``, ``tetra_neighbors``, ``triangle_vertices``,
+        ``triangle_tetra``, ``triangle_opposite``, ``edge_vertices``) are int32 when every count
+        (n, T, F, E) is at most 2**31 - 1 and ``wide`` is False, else int64 (all the same dtype).
+        ``tetra_vertices`` (T, 4) positively oriented, ``tetra_neighbors`` (T, 4)
         (face opposite vertex i, -1 on the hull), ``tetra_rho`` (T,), ``tetra_volume`` (T,)
         (``|det(p1 - p0, p2 - p0, p3 - p0)| / 6`` in double from the cell's local coordinates); ``triangle_vertices``
         (F, 3) sorted rows, ``triangle_tetra`` (F, 2), ``triangle_opposite`` (F, 2) (-1 on the

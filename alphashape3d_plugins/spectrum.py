@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import measures
 from ._validate import check_alpha, check_alphas, check_count
 from .backends import Backend
-from .backends.contract import SpectrumTables
+from .backends.contract import FIELDS, SpectrumTables, index_dtype
 from .backends.scipy import delaunay_scipy, spectrum_from_triangulation
 from .delaunay import Triangulation, cell_neighbors, signed_volumes6
 from .preprocess import Prepared, check_spans_3d, prepare, prepare_given
@@ -154,16 +154,23 @@ class AlphaSpectrum:
             self._unique_of_input = u_eff[inverse]  # (n,) row of _centred for every input
         else:
             self._unique_of_input = inverse
+        # The public tables index input rows: their dtype is the contract's for the counts
+        # with n input points (the backend's unless n passes 2**31 - 1; never a copy then).
+        idx = index_dtype(len(inverse), len(tables.tetra_vertices),
+                          len(tables.triangle_vertices), len(tables.edge_vertices))
+        if tables.tetra_vertices.dtype != idx:
+            tables = SpectrumTables(**{k: (v.astype(idx) if FIELDS[k][0] == "i" else v)
+                                       for k, v in tables.as_dict().items()})
         if identity:
             # No duplicates and no merged points: unique ids are input rows (rep and inverse
             # are arange), so the tables are used as the backend made them, without a mapping
             # (a gather over every index array: 10% of the construction at 1e5 points).
             tet_v, tri_v = tables.tetra_vertices, tables.triangle_vertices
             tri_opp, edge_v = tables.triangle_opposite, tables.edge_vertices
-            twin = inverse
+            twin = inverse.astype(idx, copy=False)
             v_hull, v_mu, v_Mu = tables.vertex_on_hull, tables.vertex_mu, tables.vertex_Mu
         else:
-            to_input = rep  # unique id -> input index of its first copy
+            to_input = rep.astype(idx)  # unique id -> input index of its first copy
             tet_v, tri_v = to_input[tables.tetra_vertices], to_input[tables.triangle_vertices]
             tri_opp = np.where(tables.triangle_opposite >= 0,
                                to_input[np.maximum(tables.triangle_opposite, 0)], -1)

@@ -12,6 +12,8 @@ import time
 import numpy as np
 import pytest
 
+from alphashape3d_plugins.backends.contract import index_dtype
+
 _kernel = pytest.importorskip("alphashape3d_plugins._kernel")
 
 RHO_RTOL = 1e-7  # R's determinant formulas lose digits (README of the reference)
@@ -61,8 +63,10 @@ def check_structure(points: np.ndarray, t: dict) -> None:
     """Every invariant of the contract that needs no reference."""
     n = len(points)
     T, F, E = len(t["tetra_vertices"]), len(t["triangle_vertices"]), len(t["edge_vertices"])
+    want = index_dtype(n, T, F, E)  # int32 here; int64 with wide=True
     for key, cols in INDEX_KEYS.items():
-        assert t[key].dtype == np.int64 and t[key].shape[1:] == cols, key
+        assert t[key].dtype in (want, np.int64) and t[key].shape[1:] == cols, key
+        assert t[key].dtype == t["tetra_vertices"].dtype, key
         assert t[key].flags.c_contiguous
     for key in FLOAT_KEYS:
         assert t[key].dtype == np.float64 and np.isfinite(t[key]).all(), key

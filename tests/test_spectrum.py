@@ -57,7 +57,8 @@ def test_vertex_table_matches_r(rref):  # type: ignore[no-untyped-def]
 
 def test_named_fields_and_readonly(rspec):  # type: ignore[no-untyped-def]
     t = rspec.triangles
-    assert t.vertices.shape == (len(t), 3) and t.vertices.dtype == np.int64
+    assert t.vertices.shape == (len(t), 3) and t.vertices.dtype == np.int32  # contract: int32
+    assert t.tetrahedra.dtype == t.opposite.dtype == rspec.tetrahedra.vertices.dtype == np.int32
     assert (np.diff(t.vertices, axis=1) > 0).all()
     assert t.on_hull.dtype == bool and t.attached.dtype == bool
     assert ((t.tetrahedra[:, 1] < 0) == t.on_hull).all()

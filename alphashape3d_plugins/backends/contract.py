@@ -7,17 +7,62 @@ the unique points the backend was given (``0 .. u-1``; ``-1`` means "none"). Int
 ``rho`` is the radius of the simplex's smallest circumsphere, ``mu`` / ``Mu`` the ends of the
 interval where it is on the boundary (Edelsbrunner & Mücke 1994, Table I; R's ``rhoT``, ``muT``,
 ``MuT``); see docs/concepts.md.
+
+Index dtype (a contract change of version 0.x, issue 14): every index column is **int32** when
+each count (unique points ``u``, cells ``T``, triangles ``F``, edges ``E``) is at most
+:data:`INDEX32_MAX_COUNT` (``2**31 - 1``), else **int64**; all index columns of one set of
+tables share the dtype :func:`index_dtype` gives. Int32 halves the index columns (the tables of
+1e6 uniform points: 1.85 -> 1.25 GiB). Code that computes keys from indices (``a * n + b``,
+``4 * cell + col``) must widen first: NumPy 2 keeps ``int32_array * python_int`` in int32 and
+wraps; :func:`alphashape3d_plugins.util.arrays.pair_key` and ``flat_index`` do it. The context
+manager :func:`wide_indices` forces int64 (the tests compare both).
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SpectrumTables", "ContractError", "FIELDS"]
+__all__ = ["SpectrumTables", "ContractError", "FIELDS", "INDEX32_MAX_COUNT", "index_dtype",
+           "wide_indices", "forced_wide"]
+
+#: The largest count (points, cells, triangles, edges) for which index columns are int32.
+INDEX32_MAX_COUNT = int(np.iinfo(np.int32).max)
+_WIDE: ContextVar[bool] = ContextVar("alphashape3d_plugins_wide_indices", default=False)
+
+
+def forced_wide() -> bool:
+    """True inside :func:`wide_indices`."""
+    return _WIDE.get()
+
+
+@contextmanager
+def wide_indices(wide: bool = True) -> Iterator[None]:
+    """Within the block, backends build int64 index columns even where int32 would do.
+
+    For tests and for callers that want one dtype whatever the size; the results are the same
+    (tests/test_index_dtype.py compares every downstream result of both).
+    """
+    token = _WIDE.set(bool(wide))
+    try:
+        yield
+    finally:
+        _WIDE.reset(token)
+
+
+def index_dtype(*counts: int) -> type[np.signedinteger]:
+    """The index dtype of tables with these counts: ``np.int32`` when every count is at most
+    :data:`INDEX32_MAX_COUNT` (and :func:`wide_indices` is not in force), else ``np.int64``."""
+    if forced_wide() or max((int(c) for c in counts), default=0) > INDEX32_MAX_COUNT:
+        return np.int64
+    return np.int32
+
 
 
 class ContractError(RuntimeError):
@@ -50,7 +95,7 @@ FIELDS: dict[str, tuple[str, tuple[Any, ...]]] = {
     "vertex_mu": ("f", ("u",)),
     "vertex_Mu": ("f", ("u",)),
 }
-_DTYPES = {"i": np.int64, "f": np.float64, "b": np.bool_}
+_DTYPES: dict[str, Any] = {"f": np.float64, "b": np.bool_}  # "i": index_dtype(counts)
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,24 +104,27 @@ class SpectrumTables:
 
     Attributes
     ----------
-    tetra_vertices : ndarray of int64, shape (T, 4)
+    All index columns have one dtype, :func:`index_dtype` of ``(u, T, F, E)``: int32 up to
+    ``2**31 - 1`` of each, int64 beyond (or inside :func:`wide_indices`).
+
+    tetra_vertices : ndarray of int32 or int64, shape (T, 4)
         Unique-point rows of every cell, positively oriented (``det(p1-p0, p2-p0, p3-p0) > 0``).
-    tetra_neighbors : ndarray of int64, shape (T, 4)
+    tetra_neighbors : ndarray of int32 or int64, shape (T, 4)
         Cell across the face opposite each vertex, -1 on the hull.
     tetra_rho : ndarray of float64, shape (T,)
         Circumradius (flat cells: a stand-in radius that cannot create a surface).
     tetra_volume : ndarray of float64, shape (T,)
         Volume ``|det(p1 - p0, p2 - p0, p3 - p0)| / 6`` in double, from coordinates local to a
         vertex of the cell (the backends agree to rounding; flat cells: about 0).
-    triangle_vertices : ndarray of int64, shape (F, 3)
+    triangle_vertices : ndarray of int32 or int64, shape (F, 3)
         Unique-point rows, ascending in each row.
-    triangle_tetra, triangle_opposite : ndarray of int64, shape (F, 2)
+    triangle_tetra, triangle_opposite : ndarray of int32 or int64, shape (F, 2)
         The one or two incident cells and the vertex of each opposite the triangle; column 1
         is -1 on the hull.
     triangle_on_hull, triangle_attached : ndarray of bool, shape (F,)
     triangle_rho, triangle_mu, triangle_Mu : ndarray of float64, shape (F,)
         ``rho <= mu <= Mu``.
-    edge_vertices : ndarray of int64, shape (E, 2)
+    edge_vertices : ndarray of int32 or int64, shape (E, 2)
         Unique-point rows, ascending in each row.
     edge_on_hull, edge_attached : ndarray of bool, shape (E,)
     edge_rho, edge_mu, edge_Mu : ndarray of float64, shape (E,)
@@ -132,10 +180,11 @@ class SpectrumTables:
         """
         sizes = {"T": len(self.tetra_vertices), "F": len(self.triangle_vertices),
                  "E": len(self.edge_vertices), "u": int(n_points)}
+        dtypes = dict(_DTYPES, i=index_dtype(*sizes.values()))
         for name, (kind, shape) in FIELDS.items():
             arr = getattr(self, name)
-            if not isinstance(arr, np.ndarray) or arr.dtype != _DTYPES[kind]:
-                raise ContractError(f"{name}: expected {np.dtype(_DTYPES[kind])}, got "
+            if not isinstance(arr, np.ndarray) or arr.dtype != dtypes[kind]:
+                raise ContractError(f"{name}: expected {np.dtype(dtypes[kind])}, got "
                                     f"{getattr(arr, 'dtype', type(arr).__name__)}")
             want = tuple(sizes.get(s, s) for s in shape)
             if arr.shape != want:
@@ -163,11 +212,11 @@ class SpectrumTables:
         return self
 
 
-def _in_range(name: str, arr: NDArray[np.int64], lo: int, hi: int) -> None:
+def _in_range(name: str, arr: NDArray[np.signedinteger], lo: int, hi: int) -> None:
     if not arr.size:
         return
-    if lo == 0:  # one pass: negative values are >= 2**63 as unsigned
-        bad = int(arr.view(np.uint64).max()) >= hi
+    if lo == 0:  # one pass: negative values are >= 2**31 (2**63) as unsigned
+        bad = int(arr.view(np.dtype(f"u{arr.dtype.itemsize}")).max()) >= hi
     else:
         bad = int(arr.min()) < lo or int(arr.max()) >= hi
     if bad:

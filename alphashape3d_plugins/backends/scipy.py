@@ -52,7 +52,7 @@ from .._geometry import dot as _dot
 from ..delaunay import FACE as _FACE
 from ..delaunay import FLAT_TOL, Triangulation, flat_cells, signed_volumes6
 from ..tolerances import TOL
-from .contract import SpectrumTables
+from .contract import SpectrumTables, index_dtype
 
 __all__ = ["build", "delaunay_scipy", "spectrum_from_triangulation", "group_reduce",
            "tetra_circumradius", "triangle_circle"]
@@ -282,10 +282,13 @@ def spectrum_from_triangulation(points: NDArray[np.float64], tri: Triangulation
 
     tet_vol = np.abs(signed_volumes6(points, tets))
     tet_vol /= 6.0
+    # Computed in int64 (the keys above), stored in the contract's index dtype.
+    idx = index_dtype(n, n_tet, n_tri, len(edge_v))
+    tets, nbrs, tri_v, edge_v = (x.astype(idx, copy=False) for x in (tets, nbrs, tri_v, edge_v))
     return SpectrumTables(
         tetra_vertices=tets, tetra_neighbors=nbrs, tetra_rho=tet_rho, tetra_volume=tet_vol,
-        triangle_vertices=tri_v, triangle_tetra=np.stack([t0, t1], axis=1),
-        triangle_opposite=np.stack([opp0, opp1], axis=1), triangle_on_hull=tri_hull,
+        triangle_vertices=tri_v, triangle_tetra=np.stack([t0, t1], axis=1).astype(idx),
+        triangle_opposite=np.stack([opp0, opp1], axis=1).astype(idx), triangle_on_hull=tri_hull,
         triangle_attached=attached, triangle_rho=tri_rho, triangle_mu=tri_mu,
         triangle_Mu=tri_Mu,
         edge_vertices=edge_v, edge_on_hull=edge_hull, edge_attached=edge_att,

@@ -3,5 +3,6 @@
 
 optional   ``require``: import an optional host library, or say which extra installs it
 files      ``atomic_write``: write a file so that readers never see half of it
-arrays     ``readonly``, ``unique_rows``: small array idioms used in several modules
+arrays     ``readonly``, ``unique_rows``, ``as_int64``, ``pair_key``, ``flat_index``: small array
+           idioms used in several modules (the key helpers widen int32 indices first)
 """

@@ -1,4 +1,6 @@
-"""Small array idioms used in several modules: read-only views and unique rows."""
+"""Small array idioms used in several modules: read-only views, unique rows, and the keys
+computed from index arrays (widened to int64 first: the tables' indices may be int32, and
+NumPy 2 keeps ``int32_array * python_int`` in int32, where it wraps past 2**31)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,26 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["readonly", "unique_rows"]
+__all__ = ["readonly", "unique_rows", "as_int64", "pair_key", "flat_index"]
+
+
+def as_int64(a: Any) -> NDArray[np.int64]:
+    """``a`` as an int64 array (no copy when it already is one): the one place where index
+    arrays of the tables (int32 or int64, see ``backends.contract.index_dtype``) are widened
+    before arithmetic that can pass 2**31."""
+    return np.asarray(a).astype(np.int64, copy=False)
+
+
+def pair_key(a: Any, b: Any, n: int) -> NDArray[np.int64]:
+    """``a * n + b`` in int64 (a key that orders pairs ``(a, b)`` with ``0 <= b < n``), whatever
+    the dtype of ``a`` and ``b``; exact while ``a * n + b < 2**63``."""
+    return as_int64(a) * np.int64(n) + as_int64(b)
+
+
+def flat_index(rows: Any, cols: Any, width: int) -> NDArray[np.int64]:
+    """``rows * width + cols`` in int64: the flat position of ``(row, col)`` in a C-contiguous
+    ``(.., width)`` table (e.g. ``4 * cell + column`` of the tetrahedra)."""
+    return pair_key(rows, cols, width)
 
 
 def readonly(a: Any, dtype: Any = None) -> Any:

@@ -23,6 +23,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <variant>
 
 #include "buffer.hpp"
 #include "geometry.hpp"
@@ -72,21 +73,8 @@ void check_finite(const double* P, std::size_t count, const char* what) {
                                   std::to_string(P[i]) + " at flat index " + std::to_string(i));
 }
 
-nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings) {
-  const std::int64_t n = std::int64_t(points.shape(0));
-  if (n < 4)
-    throw std::invalid_argument("points: expected at least 4 points, got " + std::to_string(n));
-  const double* P = points.data();
-  const Parallelism par = choose_parallel(parallel, n);
-  Tables out;
-  const double t0 = now(), c0 = cpu_now();
-  {
-    nb::gil_scoped_release release;
-    check_finite(P, std::size_t(n) * 3, "points");
-    compute(P, n, par, out, check_signals);
-  }
-  const double t_total = now() - t0, c_total = cpu_now() - c0;
-  nb::dict d;
+template <class I>
+void tables_to_dict(Tables<I>& out, nb::dict& d) {
   d["tetra_vertices"] = to_numpy(out.tet_v);
   d["tetra_neighbors"] = to_numpy(out.tet_n);
   d["tetra_rho"] = to_numpy(out.tet_rho);
@@ -108,6 +96,25 @@ nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings) {
   d["vertex_on_hull"] = to_numpy(out.vert_hull);
   d["vertex_mu"] = to_numpy(out.vert_mu);
   d["vertex_Mu"] = to_numpy(out.vert_Mu);
+}
+
+nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings, bool wide) {
+  const std::int64_t n = std::int64_t(points.shape(0));
+  if (n < 4)
+    throw std::invalid_argument("points: expected at least 4 points, got " + std::to_string(n));
+  const double* P = points.data();
+  const Parallelism par = choose_parallel(parallel, n);
+  AnyTables tables;
+  const double t0 = now(), c0 = cpu_now();
+  {
+    nb::gil_scoped_release release;
+    check_finite(P, std::size_t(n) * 3, "points");
+    compute(P, n, par, wide, tables, check_signals);
+  }
+  const double t_total = now() - t0, c_total = cpu_now() - c0;
+  nb::dict d;
+  std::visit([&](auto& t) { tables_to_dict(t, d); }, tables);
+  const Stats& out = std::visit([](auto& t) -> const Stats& { return t; }, tables);
   if (timings) {
     nb::dict tm;
     tm["parallel"] = out.parallel_triangulation || out.parallel_tables;
@@ -305,7 +312,7 @@ NB_MODULE(_kernel, m) {
       "CGAL kernel of alphashape3d_plugins: the 3D Delaunay triangulation and the "
       "Edelsbrunner-Muecke alpha spectrum tables in one call.";
   m.def("spectrum", &spectrum, "points"_a, nb::kw_only(), "parallel"_a = nb::none(),
-        "timings"_a = false,
+        "timings"_a = false, "wide"_a = false,
         R"doc(Delaunay tables and alpha intervals of the points.
 
 Parameters
@@ -323,11 +330,16 @@ parallel : bool or None, keyword-only
     computed from another first vertex). Ignored when built without TBB.
 timings : bool, keyword-only
     Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks).
+wide : bool, keyword-only
+    int64 index columns even where int32 would do (the tests compare both).
 
 Returns
 -------
 dict of ndarray
-    ``tetra_vertices`` (T, 4) int64 positively oriented, ``tetra_neighbors`` (T, 4) int64
+    Index columns (``tetra_vertices``, ``tetra_neighbors``, ``triangle_vertices``,
+    ``triangle_tetra``, ``triangle_opposite``, ``edge_vertices``) are int32 when every count
+    (n, T, F, E) is at most 2**31 - 1 and ``wide`` is False, else int64 (all the same dtype).
+    ``tetra_vertices`` (T, 4) positively oriented, ``tetra_neighbors`` (T, 4)
     (face opposite vertex i, -1 on the hull), ``tetra_rho`` (T,), ``tetra_volume`` (T,)
     (``|det(p1 - p0, p2 - p0, p3 - p0)| / 6`` in double from the cell's local coordinates); ``triangle_vertices``
     (F, 3) sorted rows, ``triangle_tetra`` (F, 2), ``triangle_opposite`` (F, 2) (-1 on the

@@ -62,6 +62,7 @@
 #include <thread>
 #include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "buffer.hpp"
@@ -99,19 +100,15 @@ constexpr double kCheckSeconds = 0.2;
 // Called from the calling thread between steps; may throw to abandon the computation.
 using Checkpoint = std::function<void()>;
 
-struct Tables {
+// Index columns are int32 when every count (points, cells, triangles, edges) is at most this,
+// int64 otherwise (or when the caller asks for wide indices): the contract of
+// alphashape3d_plugins.backends.contract.index_dtype.  Arithmetic on indices is int64
+// throughout (rows are read into int64 locals); only the stored columns are narrow.
+constexpr std::int64_t kMaxCount32 = std::numeric_limits<std::int32_t>::max();
+
+// The counts and statistics of a computation (everything but the tables).
+struct Stats {
   std::int64_t n = 0, T = 0, F = 0, E = 0;
-  Buf<std::int64_t> tet_v, tet_n;
-  Buf<double> tet_rho, tet_vol;
-  Buf<std::int64_t> tri_v, tri_t, tri_o;
-  Buf<bool> tri_hull, tri_att;
-  Buf<double> tri_rho, tri_mu, tri_Mu;
-  Buf<std::int64_t> edge_v;
-  Buf<bool> edge_hull, edge_att;
-  Buf<double> edge_rho, edge_mu, edge_Mu;
-  Buf<bool> vert_hull;
-  Buf<double> vert_mu, vert_Mu;
-  // statistics
   std::int64_t tri_exact = 0, edge_exact = 0;  // attached tests left to CGAL by the filter
   RadiusStats tet_radius, tri_radius;          // radii solved in long double / exactly
   PhaseTimes times;
@@ -121,6 +118,23 @@ struct Tables {
   // of the cells, the face-id prefix sum, the vertex reductions): Amdahl's serial part.
   double serial_tables = 0;
 };
+
+// The tables with index columns of type I (int32 or int64).
+template <class I>
+struct Tables : Stats {
+  using Index = I;
+  Buf<I> tet_v, tet_n;
+  Buf<double> tet_rho, tet_vol;
+  Buf<I> tri_v, tri_t, tri_o;
+  Buf<bool> tri_hull, tri_att;
+  Buf<double> tri_rho, tri_mu, tri_Mu;
+  Buf<I> edge_v;
+  Buf<bool> edge_hull, edge_att;
+  Buf<double> edge_rho, edge_mu, edge_Mu;
+  Buf<bool> vert_hull;
+  Buf<double> vert_mu, vert_Mu;
+};
+using AnyTables = std::variant<Tables<std::int32_t>, Tables<std::int64_t>>;
 
 // ------------------------------------------------------------------------------------------
 // Small helpers over the tables.
@@ -140,7 +154,8 @@ void for_range(std::int64_t n, bool parallel, const Body& body) {
 
 // The local index of x in a row that holds it (branch-free: the callers know it is there;
 // a data-dependent branch here mispredicts about half the time).
-inline int find4(const std::int64_t* row, std::int64_t x) {
+template <class I>
+inline int find4(const I* row, std::int64_t x) {
   return (row[1] == x) + 2 * (row[2] == x) + 3 * (row[3] == x);
 }
 
@@ -188,9 +203,40 @@ struct Joiner {
   }
 };
 
-template <class DT>
-void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par_tables,
-                 const Checkpoint& checkpoint) {
+// Writes the finite cells' rows (vertices as ranks, neighbours as cell ids) at their ids.
+// Cells read in memory order, rows written at their ids: a read of a cell in id order would
+// be a cache miss per cell (ids follow the Hilbert curve, memory the insertion).
+template <class I, class Cells>
+void write_tets(Tables<I>& out, const Cells& cells, std::int64_t T, bool par) {
+  out.tet_v = Buf<I>(std::size_t(T), 4);
+  out.tet_n = Buf<I>(std::size_t(T), 4);
+  I* const V = out.tet_v.data();
+  I* const N = out.tet_n.data();
+  for_range(T, par, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t k = b; k < e; ++k) {
+      const auto c = cells[std::size_t(k)];
+      const std::int64_t t = c->info();
+      I* const vr = V + 4 * t;
+      I* const nr = N + 4 * t;
+      for (int i = 0; i < 4; ++i) {
+        vr[i] = I(c->vertex(i)->info());  // rank for now; input row at the end
+        nr[i] = I(c->neighbor(i)->info());
+      }
+    }
+  });
+}
+
+// The index type of the tables: int32 unless a count exceeds kMaxCount32 or `wide`.
+inline bool needs_wide(std::int64_t n, std::int64_t T, std::int64_t F, std::int64_t E) {
+  return std::max({n, T, F, E}) > kMaxCount32;
+}
+
+// `fill(T, H, cells)` is called while the triangulation lives, with the number of finite
+// cells, the number of hull facets (so F = (4T + H) / 2 is known before any triangle) and the
+// finite cells with info() = their id; it chooses the index type and writes the cell rows.
+template <class DT, class Fill>
+void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_tables,
+                 const Checkpoint& checkpoint, Fill&& fill) {
   Joiner hilbert;  // declared first: joined after everything else has unwound
   bool hilbert_done = false;
   std::vector<std::pair<Point, std::int64_t>> input;
@@ -291,9 +337,11 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
   const auto inf_v = dt.infinite_vertex();
   // key = lowest rank of the cell's vertices; counting sort of the finite cells by key
   std::vector<std::int64_t> start(std::size_t(n) + 1, 0);
+  std::int64_t H = 0;  // hull facets = infinite cells
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     if (c->has_vertex(inf_v)) {
       c->info() = -1;
+      ++H;
       continue;
     }
     std::int64_t k = c->vertex(0)->info();
@@ -313,35 +361,21 @@ void triangulate(const double* P, std::int64_t n, Tables& out, Work& w, bool par
   }
   std::vector<std::int64_t>().swap(start);
   out.T = T;
-  out.tet_v = Buf<std::int64_t>(std::size_t(T), 4);
-  out.tet_n = Buf<std::int64_t>(std::size_t(T), 4);
-  std::int64_t* const V = out.tet_v.data();
-  std::int64_t* const N = out.tet_n.data();
-  // Cells read in memory order, rows written at their ids: a read of a cell in id order
-  // would be a cache miss per cell (ids follow the Hilbert curve, memory the insertion).
+  out.F = (4 * T + H) / 2;
+  out.E = n + out.F - T - 1;  // Euler: n - E + F - T = 1
   out.serial_tables += now() - serial0;
-  for_range(T, par_tables, [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t k = b; k < e; ++k) {
-      const auto c = cells[std::size_t(k)];
-      const std::int64_t t = c->info();
-      std::int64_t* const vr = V + 4 * t;
-      std::int64_t* const nr = N + 4 * t;
-      for (int i = 0; i < 4; ++i) {
-        vr[i] = c->vertex(i)->info();  // rank for now; input row at the end
-        nr[i] = c->neighbor(i)->info();
-      }
-    }
-  });
+  fill(T, H, cells);
   tm2.stop();
 }
 
 // ------------------------------------------------------------------------------------------
 // Phases 2-4 on the tables (vertex numbers are ranks until `finish`).
 
-inline void tetra_radii(const Work& w, Tables& out, bool par) {
+template <class I>
+void tetra_radii(const Work& w, Tables<I>& out, bool par) {
   const double* P = w.Pl.data();
   const std::int64_t* perm = w.perm.data();
-  const std::int64_t* V = out.tet_v.data();
+  const I* V = out.tet_v.data();
   out.tet_rho = Buf<double>(std::size_t(out.T), 0);
   out.tet_vol = Buf<double>(std::size_t(out.T), 0);
   double* R = out.tet_rho.data();
@@ -349,7 +383,7 @@ inline void tetra_radii(const Work& w, Tables& out, bool par) {
   for_range(out.T, par, [&](std::int64_t b, std::int64_t e) {
     RadiusStats st;
     for (std::int64_t t = b; t < e; ++t) {
-      const std::int64_t* v = V + 4 * t;
+      const I* v = V + 4 * t;
       // The radius is computed from the vertices in a canonical order (ascending input row,
       // the last two swapped when that order is negatively oriented, so the formula's
       // determinant stays positive), not in CGAL's: the same cell then gets the same bits in
@@ -381,16 +415,9 @@ struct FaceIndex {
   std::vector<std::uint8_t> own;    // bit f: t owns face f
   std::vector<std::uint32_t> rel;   // first(t) - base[t >> kGroupBits]
   std::vector<std::int64_t> base;
-  const std::int64_t* N = nullptr;
 
   std::int64_t first(std::int64_t t) const {
     return base[std::size_t(t >> kGroupBits)] + std::int64_t(rel[std::size_t(t)]);
-  }
-  std::int64_t id(std::int64_t t, int f) const {
-    const std::int64_t nb = N[4 * t + f];
-    if (nb < 0 || nb > t) return first(t) + kPop4[own[std::size_t(t)] & ((1u << f) - 1u)];
-    const int g = find4(N + 4 * nb, t);
-    return first(nb) + kPop4[own[std::size_t(nb)] & ((1u << g) - 1u)];
   }
   void clear() {
     std::vector<std::uint8_t>().swap(own);
@@ -406,22 +433,22 @@ inline void sort3(std::int64_t* idx, std::int64_t* rk) {
   if (idx[0] > idx[1]) std::swap(idx[0], idx[1]), std::swap(rk[0], rk[1]);
 }
 
-inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
+template <class I>
+void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   const double* const P0 = w.Pl.data();
   const std::int64_t* const perm0 = w.perm.data();
   const std::int64_t T = out.T;
-  const std::int64_t* const V0 = out.tet_v.data();
-  const std::int64_t* const N = out.tet_n.data();
-  const std::int64_t* const N0 = N;
+  const I* const V0 = out.tet_v.data();
+  const I* const N = out.tet_n.data();
+  const I* const N0 = N;
   const double* const R0 = out.tet_rho.data();
-  fi.N = N;
   const double serial0 = now();
   fi.own.resize(std::size_t(T));
   fi.rel.resize(std::size_t(T));
   fi.base.resize(std::size_t(T >> FaceIndex::kGroupBits) + 1);
   std::int64_t F = 0;
   for (std::int64_t t = 0; t < T; ++t) {
-    const std::int64_t* nb = N + 4 * t;
+    const I* nb = N + 4 * t;
     std::uint8_t m = 0;
     for (int f = 0; f < 4; ++f)
       if (nb[f] < 0 || nb[f] > t) m |= std::uint8_t(1u << f);
@@ -431,19 +458,21 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
     fi.rel[std::size_t(t)] = std::uint32_t(F - fi.base[std::size_t(t >> FaceIndex::kGroupBits)]);
     F += kPop4[m];
   }
-  out.F = F;
+  if (F != out.F)
+    throw std::runtime_error("_kernel: counted " + std::to_string(F) + " triangles, " +
+                             std::to_string(out.F) + " from the hull facets");
   out.serial_tables += now() - serial0;
-  out.tri_v = Buf<std::int64_t>(std::size_t(F), 3);
-  out.tri_t = Buf<std::int64_t>(std::size_t(F), 2);
-  out.tri_o = Buf<std::int64_t>(std::size_t(F), 2);
+  out.tri_v = Buf<I>(std::size_t(F), 3);
+  out.tri_t = Buf<I>(std::size_t(F), 2);
+  out.tri_o = Buf<I>(std::size_t(F), 2);
   out.tri_hull = Buf<bool>(std::size_t(F), 0);
   out.tri_att = Buf<bool>(std::size_t(F), 0);
   out.tri_rho = Buf<double>(std::size_t(F), 0);
   out.tri_mu = Buf<double>(std::size_t(F), 0);
   out.tri_Mu = Buf<double>(std::size_t(F), 0);
-  std::int64_t* const TV0 = out.tri_v.data();
-  std::int64_t* const TT0 = out.tri_t.data();
-  std::int64_t* const TO0 = out.tri_o.data();
+  I* const TV0 = out.tri_v.data();
+  I* const TT0 = out.tri_t.data();
+  I* const TO0 = out.tri_o.data();
   bool* const TH0 = out.tri_hull.data();
   bool* const TA0 = out.tri_att.data();
   double* const TR0 = out.tri_rho.data();
@@ -453,20 +482,20 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
   for_range(T, par, [&](std::int64_t b, std::int64_t e) {
     // Local copies: the bool stores below may alias anything, so pointers read through the
     // closure would be reloaded after each of them.
-    std::int64_t *const TV = TV0, *const TT = TT0, *const TO = TO0;
+    I *const TV = TV0, *const TT = TT0, *const TO = TO0;
     bool *const TH = TH0, *const TA = TA0;
     double *const TR = TR0, *const Tmu = Tmu0, *const TMu = TMu0;
     const double* const P = P0;
     const std::int64_t* const perm = perm0;
-    const std::int64_t* const V = V0;
-    const std::int64_t* const N = N0;
+    const I* const V = V0;
+    const I* const N = N0;
     const double* const R = R0;
     std::int64_t n_exact = 0;
     RadiusStats rst;
     for (std::int64_t t = b; t < e; ++t) {
       const std::uint8_t m = fi.own[std::size_t(t)];
       std::int64_t k = fi.first(t);
-      const std::int64_t* v = V + 4 * t;
+      const I* v = V + 4 * t;
       if (t + 2 < e)  // the rows of the neighbours two tets ahead (they may be far in memory)
         for (int f = 0; f < 4; ++f) {
           const std::int64_t nb2 = N[4 * (t + 2) + f];
@@ -484,12 +513,12 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
         const double *pa = P + 3 * rk[0], *pb = P + 3 * rk[1], *pc = P + 3 * rk[2];
         const std::int64_t d = v[f];
         const std::int64_t nb = N[4 * t + f];
-        TV[3 * k] = idx[0];
-        TV[3 * k + 1] = idx[1];
-        TV[3 * k + 2] = idx[2];
-        TT[2 * k] = t;
-        TT[2 * k + 1] = nb;
-        TO[2 * k] = perm[d];
+        TV[3 * k] = I(idx[0]);
+        TV[3 * k + 1] = I(idx[1]);
+        TV[3 * k + 2] = I(idx[2]);
+        TT[2 * k] = I(t);
+        TT[2 * k + 1] = I(nb);
+        TO[2 * k] = I(perm[d]);
         const TriangleGeometry geom(pa, pb, pc);
         bool att = geom.attached(P + 3 * d, n_exact);
         double mu;
@@ -500,7 +529,7 @@ inline void triangles(const Work& w, Tables& out, FaceIndex& fi, bool par) {
         } else {
           const int g = find4(N + 4 * nb, t);
           const std::int64_t d2 = V[4 * nb + g];
-          TO[2 * k + 1] = perm[d2];
+          TO[2 * k + 1] = I(perm[d2]);
           TH[k] = false;
           mu = Tmu[k] = std::min(R[t], R[nb]);
           TMu[k] = std::max(R[t], R[nb]);
@@ -533,15 +562,15 @@ struct EdgeRecord {
 // kShared (parallel blocks): the marks are shared by all blocks, read and written with relaxed
 // atomics; a mark lost to a race costs a second walk, and the edge is emitted only by the walk
 // that first sets its bit in `claim` at its lowest-id tet.
-template <bool kShared, class Emit>
-void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint8_t* mark,
+template <bool kShared, class I, class Emit>
+void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::uint8_t* mark,
                 std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact_out,
                 Emit&& emit) {
   // Everything the walk reads, as local values: the mark stores (bytes) may alias anything,
   // so values reached through references or a closure would be reloaded after each of them.
   const double* const P = w.Pl.data();
-  const std::int64_t* const V = out.tet_v.data();
-  const std::int64_t* const N = out.tet_n.data();
+  const I* const V = out.tet_v.data();
+  const I* const N = out.tet_n.data();
   const double* const R = out.tet_rho.data();
   const bool* const TA = out.tri_att.data();
   const double* const TR = out.tri_rho.data();
@@ -604,7 +633,7 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
             break;
           }
           // locals of a, b, x in nxt (each there once), and of its fourth vertex
-          const std::int64_t* wv = V + 4 * nxt;
+          const I* wv = V + 4 * nxt;
           const int ia = (wv[1] == a) + 2 * (wv[2] == a) + 3 * (wv[3] == a);
           const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
           const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
@@ -647,25 +676,26 @@ void edge_block(const Work& w, const Tables& out, const FaceIndex& fi, std::uint
   n_exact_out += n_exact;
 }
 
-inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
+template <class I>
+void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   const std::int64_t* perm = w.perm.data();
   const std::int64_t T = out.T, n = out.n;
   // Euler characteristic of a triangulated ball: n - E + F - T = 1.
   const std::int64_t E = n + out.F - T - 1;
   out.E = E;
-  out.edge_v = Buf<std::int64_t>(std::size_t(E), 2);
+  out.edge_v = Buf<I>(std::size_t(E), 2);
   out.edge_hull = Buf<bool>(std::size_t(E), 0);
   out.edge_att = Buf<bool>(std::size_t(E), 0);
   out.edge_rho = Buf<double>(std::size_t(E), 0);
   out.edge_mu = Buf<double>(std::size_t(E), 0);
   out.edge_Mu = Buf<double>(std::size_t(E), 0);
-  std::int64_t* EV = out.edge_v.data();
+  I* EV = out.edge_v.data();
   bool *EH = out.edge_hull.data(), *EA = out.edge_att.data();
   double *ER = out.edge_rho.data(), *Emu = out.edge_mu.data(), *EMu = out.edge_Mu.data();
   std::vector<std::uint8_t> mark(std::size_t(T), 0);
   auto store = [&](std::int64_t k, const EdgeRecord& r) {
-    EV[2 * k] = r.a;  // ranks until the vertex pass below
-    EV[2 * k + 1] = r.b;
+    EV[2 * k] = I(r.a);  // ranks until the vertex pass below
+    EV[2 * k + 1] = I(r.b);
     EH[k] = r.hull;
     EA[k] = r.att;
     ER[k] = r.rho;
@@ -737,8 +767,8 @@ inline void edges_and_vertices(Work& w, Tables& out, FaceIndex& fi, bool par) {
   for_range(E, par, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t k = b; k < e; ++k) {
       const std::int64_t ia = perm[EV[2 * k]], ib = perm[EV[2 * k + 1]];
-      EV[2 * k] = std::min(ia, ib);
-      EV[2 * k + 1] = std::max(ia, ib);
+      EV[2 * k] = I(std::min(ia, ib));
+      EV[2 * k + 1] = I(std::max(ia, ib));
     }
   });
   out.vert_hull = Buf<bool>(std::size_t(n), 0);
@@ -776,21 +806,10 @@ inline Parallelism choose_parallel(std::optional<bool> parallel, std::int64_t n)
   return {n >= kParallelTriangulationThreshold, n >= kParallelTablesThreshold};
 }
 
-inline void compute(const double* P, std::int64_t n, Parallelism how, Tables& out,
-             const Checkpoint& checkpoint) {
-  out.n = n;
-  out.parallel_triangulation = how.triangulation;
-  out.parallel_tables = how.tables;
-  const bool par = how.tables;
-  Work w;
-#ifdef CGAL_LINKED_WITH_TBB
-  if (how.triangulation)
-    triangulate<ParDT>(P, n, out, w, how.tables, checkpoint);
-  else
-#endif
-    triangulate<SeqDT>(P, n, out, w, how.tables, checkpoint);
-  release_free_memory(how.triangulation);
-  checkpoint();
+template <class I>
+void table_passes(const double* P, Work& w, Tables<I>& out, bool par,
+                  const Checkpoint& checkpoint) {
+  const std::int64_t n = out.n;
   PhaseTimer tm = out.timer(kTetrahedra);
   const double serial0 = now();
   w.Pl.resize(3 * std::size_t(n));
@@ -808,12 +827,42 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, Tables& ou
   tm = out.timer(kEdges);
   edges_and_vertices(w, out, fi, par);
   // tetra_vertices: ranks -> input rows
-  std::int64_t* V = out.tet_v.data();
+  I* V = out.tet_v.data();
   const std::int64_t* perm = w.perm.data();
   for_range(4 * out.T, par, [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t i = b; i < e; ++i) V[i] = perm[V[i]];
+    for (std::int64_t i = b; i < e; ++i) V[i] = I(perm[V[i]]);
   });
   tm.stop();
+}
+
+// The tables of the points; index columns int32 unless a count exceeds kMaxCount32 or
+// `wide` (int64 on request: the tests compare both).
+inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide, AnyTables& out,
+                    const Checkpoint& checkpoint) {
+  Stats st;
+  st.n = n;
+  st.parallel_triangulation = how.triangulation;
+  st.parallel_tables = how.tables;
+  const bool par = how.tables;
+  Work w;
+  auto fill = [&](std::int64_t T, std::int64_t, const auto& cells) {
+    if (wide || needs_wide(n, T, st.F, st.E))
+      write_tets(out.emplace<Tables<std::int64_t>>(), cells, T, par);
+    else
+      write_tets(out.emplace<Tables<std::int32_t>>(), cells, T, par);
+  };
+#ifdef CGAL_LINKED_WITH_TBB
+  if (how.triangulation)
+    triangulate<ParDT>(P, n, st, w, how.tables, checkpoint, fill);
+  else
+#endif
+    triangulate<SeqDT>(P, n, st, w, how.tables, checkpoint, fill);
+  release_free_memory(how.triangulation);
+  checkpoint();
+  std::visit([&](auto& t) {
+    static_cast<Stats&>(t) = st;
+    table_passes(P, w, t, par, checkpoint);
+  }, out);
 }
 
 }  // namespace as3d
