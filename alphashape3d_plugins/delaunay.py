@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ._geometry import cross, dot
 from .tolerances import TOL
+from .util.arrays import pair_key
 
 __all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE",
            "label_components", "kruskal_forest", "edge_order"]
@@ -190,5 +191,5 @@ def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
                                            np.ascontiguousarray(dst, dtype=np.int64)))
         except ValueError:
             pass  # a vertex id beyond n_vertices: numpy's keys, as before
-    key = np.minimum(src, dst) * np.int64(max(n_vertices, 1)) + np.maximum(src, dst)
+    key = pair_key(np.minimum(src, dst), np.maximum(src, dst), max(n_vertices, 1))
     return np.argsort(key, kind="stable")

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 
 from .delaunay import label_components
 from .mesh import half_edges
+from .util.arrays import flat_index
 
 __all__ = ["solid_twins", "empty_twins", "fan_labels", "split_nonmanifold"]
 
@@ -73,13 +74,13 @@ class _Faces:
         # Dense map 4 * cell + column -> face, uninitialised outside the boundary faces: every
         # lookup is checked against the face it returns.
         self.map = np.empty(4 * len(cells), dtype=np.int32 if n < 2**31 else np.int64)
-        self.map[4 * face_cell + self.local] = np.arange(n)
+        self.map[flat_index(face_cell, self.local, 4)] = np.arange(n)
 
     def half_edge(self, cell: NDArray[np.int64], col: NDArray[np.int64],
                   q: NDArray[np.int64]) -> NDArray[np.int64]:
         """The half-edge of boundary face (cell, col) whose edge is opposite its vertex ``q``
         (-1 where (cell, col) is not a boundary face)."""
-        f = self.map[4 * cell + col].astype(np.int64)
+        f = self.map[flat_index(cell, col, 4)].astype(np.int64)
         ok = (f >= 0) & (f < len(self.faces))
         f = np.where(ok, f, 0)
         ok &= (self.face_cell[f] == cell) & (self.local[f] == col)

@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .tables import State
+from .util.arrays import pair_key
 
 try:  # the compiled kernel is optional (pure-Python installs use numpy below)
     from . import _kernel
@@ -336,12 +337,12 @@ def _incident_inside(tets: NDArray[Any], nbrs: NDArray[Any], inside: NDArray[np.
     # on an edge: the edge (its two vertices with nonzero signs) is an edge of an INTERIOR cell
     sel = np.flatnonzero(found & (nz == 2))
     if len(sel):
-        ends = np.sort(tets[c[sel]][~zero[sel]].reshape(-1, 2), axis=1).astype(np.int64)
-        inner = tets[inside].astype(np.int64)
+        ends = np.sort(tets[c[sel]][~zero[sel]].reshape(-1, 2), axis=1)
+        inner = tets[inside]
         pairs = np.sort(inner[:, [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]].reshape(-1, 2),
                         axis=1)
-        keys = np.unique(pairs[:, 0] * n + pairs[:, 1])
-        want = ends[:, 0] * n + ends[:, 1]
+        keys = np.unique(pair_key(pairs[:, 0], pairs[:, 1], n))
+        want = pair_key(ends[:, 0], ends[:, 1], n)
         pos = np.minimum(np.searchsorted(keys, want), max(len(keys) - 1, 0))
         result[sel] = (len(keys) > 0) & (keys[pos] == want) if len(keys) else False
     return result

@@ -52,6 +52,7 @@ from .._geometry import dot as _dot
 from ..delaunay import FACE as _FACE
 from ..delaunay import FLAT_TOL, Triangulation, flat_cells, signed_volumes6
 from ..tolerances import TOL
+from ..util.arrays import pair_key
 from .contract import SpectrumTables, index_dtype
 
 __all__ = ["build", "delaunay_scipy", "spectrum_from_triangulation", "group_reduce",
@@ -248,7 +249,7 @@ def spectrum_from_triangulation(points: NDArray[np.float64], tri: Triangulation
     n_tri = len(tri_v)
     ea = np.concatenate([tri_v[:, 0], tri_v[:, 0], tri_v[:, 1]])
     eb = np.concatenate([tri_v[:, 1], tri_v[:, 2], tri_v[:, 2]])
-    key = ea * np.int64(n) + eb
+    key = pair_key(ea, eb, n)
     del ea, eb
     order = np.argsort(key)
     key_s = key[order]

@@ -207,7 +207,7 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
 
     # cells: all of them (point location), the owned ones with radius <= alpha_max
     del t["tetra_neighbors"]  # rebuilt from the cells if contains() is ever asked
-    tv = t.pop("tetra_vertices").astype(small)
+    tv = t.pop("tetra_vertices").astype(small, copy=False)
     trho = t.pop("tetra_rho")
     tmin = tv.min(axis=1)
     own_t = np.flatnonzero(core_pad[tmin] & (trho <= amax))
@@ -222,7 +222,8 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     ft0 = t.pop("triangle_tetra")[fkeep, 0]
     fo0 = t.pop("triangle_opposite")[fkeep, 0]
     n_tri_owned = int(np.count_nonzero(core_pad[fv[:, 0]]))
-    _save(d, fv=fv.astype(small), ft0=ft0.astype(small), fo0=fo0.astype(small),
+    _save(d, fv=fv.astype(small, copy=False), ft0=ft0.astype(small, copy=False),
+          fo0=fo0.astype(small, copy=False),
           fatt=fatt, frho=_cap(frho, amax), fmu=_cap(fmu, amax), fMu=fMu)
     del fv, fatt, frho, fmu, fMu, ft0, fo0, fkeep
     clock("triangles")
