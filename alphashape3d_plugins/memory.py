@@ -14,8 +14,9 @@ The model
 call, fitted by least squares on n = 25 000 .. 200 000 for two clouds, uniform random points
 and an integer grid jittered by 1e-7 (near-degenerate: more slivers, extended-precision
 radii), and taken as the envelope of both. Measured on x86-64 Linux, Python 3.11, numpy 2.4,
-scipy 1.17; see ``docs/robustness.md`` for the numbers and ``benchmarks/bench_memory.py`` to
-refit.
+scipy 1.17, with the tables' int32 index columns (``backends.contract.index_dtype``; past
+2**31 - 1 cells or triangles they are int64 and the cgal slope is about 2100 bytes per point);
+see ``docs/robustness.md`` for the numbers and ``benchmarks/bench_memory.py`` to refit.
 Only the construction is modelled: meshes and measures at one alpha allocate a fraction of it.
 """
 
@@ -58,12 +59,14 @@ class MemoryModel:
 
 #: Fitted models, per backend (bytes; see the module docstring and docs/robustness.md).
 MODELS: dict[str, MemoryModel] = {
-    # Measured slopes: 3930 B/point (uniform), 4680 B/point (grid jittered by 1e-7); the
-    # model is their envelope and bounds all eight samples (docs/robustness.md).
-    "scipy": MemoryModel(intercept=5.0e6, slope=4700.0, measured=True,
+    # Measured slopes (2026-12-22, int32 table indices): 3880 B/point (uniform), 5130 B/point
+    # (grid jittered by 1e-7; the peak is qhull's and the int64 work arrays, which int32
+    # tables do not change); the model is their envelope and bounds all eight samples.
+    "scipy": MemoryModel(intercept=8.5e6, slope=5300.0, measured=True,
                          note="envelope of uniform and jittered-grid clouds, n = 24e3 .. 2e5"),
-    # Measured slopes: 3060 B/point (uniform), 3160 B/point (jittered grid).
-    "cgal": MemoryModel(intercept=2.0e6, slope=3200.0, measured=True,
+    # Measured slopes: 1425 B/point (uniform), 1478 B/point (jittered grid) with int32 index
+    # columns (2085 B/point with int64, before issue 14); bounds 1e6 uniform (1363 MiB) too.
+    "cgal": MemoryModel(intercept=2.0e6, slope=1500.0, measured=True,
                         note="envelope of uniform and jittered-grid clouds, n = 24e3 .. 2e5"),
 }
 

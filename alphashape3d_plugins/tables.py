@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .util.arrays import readonly
+
+#: The tables' index columns: int32, or int64 past 2**31 - 1 of any count (one dtype per
+#: spectrum; ``backends.contract.index_dtype``). Widen before arithmetic that can pass 2**31
+#: (``util.arrays.pair_key``, ``flat_index``).
+IndexArray = NDArray[np.signedinteger[Any]]
 
 __all__ = [
     "State", "EXTERIOR", "SINGULAR", "REGULAR", "INTERIOR", "R_CODES",
@@ -53,18 +59,21 @@ class _Table:
 class TetrahedronTable(_Table):
     """Delaunay tetrahedra.
 
+    Index columns of every table are int32 while each count (points, cells, triangles,
+    edges) is at most 2**31 - 1, else int64: see docs/concepts.md, "Index dtypes".
+
     Attributes
     ----------
-    vertices : ndarray of int64, shape (T, 4)
+    vertices : ndarray of int32 or int64, shape (T, 4)
         Input point indices (0-based), positively oriented.
-    neighbors : ndarray of int64, shape (T, 4)
+    neighbors : ndarray of int32 or int64, shape (T, 4)
         Row of the cell across the face opposite each vertex; -1 on the convex hull.
     rho : ndarray of float64, shape (T,)
         Circumradius (R's ``rhoT``). The cell is in the shape for ``alpha > rho``.
     """
 
-    vertices: NDArray[np.int64]
-    neighbors: NDArray[np.int64]
+    vertices: IndexArray
+    neighbors: IndexArray
     rho: NDArray[np.float64]
 
     @property
@@ -79,11 +88,11 @@ class TriangleTable(_Table):
 
     Attributes
     ----------
-    vertices : ndarray of int64, shape (F, 3)
+    vertices : ndarray of int32 or int64, shape (F, 3)
         Input point indices, ascending in each row.
-    tetrahedra : ndarray of int64, shape (F, 2)
+    tetrahedra : ndarray of int32 or int64, shape (F, 2)
         Incident tetrahedra (rows of the tetrahedron table); the second is -1 on the hull.
-    opposite : ndarray of int64, shape (F, 2)
+    opposite : ndarray of int32 or int64, shape (F, 2)
         The vertex of each incident tetrahedron opposite the triangle (-1 where none).
     on_hull : ndarray of bool, shape (F,)
         Triangle of the convex hull (R's ``on.ch``).
@@ -94,9 +103,9 @@ class TriangleTable(_Table):
         ``muT``, ``MuT``; E–M's rho_T, mu_T, Mu_T).
     """
 
-    vertices: NDArray[np.int64]
-    tetrahedra: NDArray[np.int64]
-    opposite: NDArray[np.int64]
+    vertices: IndexArray
+    tetrahedra: IndexArray
+    opposite: IndexArray
     on_hull: NDArray[np.bool_]
     attached: NDArray[np.bool_]
     rho: NDArray[np.float64]
@@ -114,7 +123,7 @@ class EdgeTable(_Table):
     """Delaunay edges and their intervals (fields as :class:`TriangleTable`; ``vertices``
     (E, 2); ``rho`` is half the length; ``mu``/``Mu`` over the incident triangles)."""
 
-    vertices: NDArray[np.int64]
+    vertices: IndexArray
     on_hull: NDArray[np.bool_]
     attached: NDArray[np.bool_]
     rho: NDArray[np.float64]
@@ -133,7 +142,7 @@ class VertexTable(_Table):
 
     Attributes
     ----------
-    twin : ndarray of int64, shape (n,)
+    twin : ndarray of int32 or int64, shape (n,)
         The input point whose answers this one shares: itself, or the first copy of a
         duplicate (exact, or closer than qhull's precision).
     on_hull : ndarray of bool, shape (n,)
@@ -142,7 +151,7 @@ class VertexTable(_Table):
         above ``Mu`` unless on the hull.
     """
 
-    twin: NDArray[np.int64]
+    twin: IndexArray
     on_hull: NDArray[np.bool_]
     mu: NDArray[np.float64]
     Mu: NDArray[np.float64]
