@@ -161,20 +161,26 @@ class AlphaSpectrum:
         if tables.tetra_vertices.dtype != idx:
             tables = SpectrumTables(**{k: (v.astype(idx) if FIELDS[k][0] == "i" else v)
                                        for k, v in tables.as_dict().items()})
+        # (n,) in the same dtype: the measures' mapped copies of the tables (cells and edges
+        # as unique rows) then take it too
+        self._unique_of_input = self._unique_of_input.astype(idx, copy=False)
         if identity:
             # No duplicates and no merged points: unique ids are input rows (rep and inverse
             # are arange), so the tables are used as the backend made them, without a mapping
             # (a gather over every index array: 10% of the construction at 1e5 points).
             tet_v, tri_v = tables.tetra_vertices, tables.triangle_vertices
             tri_opp, edge_v = tables.triangle_opposite, tables.edge_vertices
-            twin = inverse.astype(idx, copy=False)
+            twin = self._unique_of_input  # = inverse = arange
             v_hull, v_mu, v_Mu = tables.vertex_on_hull, tables.vertex_mu, tables.vertex_Mu
         else:
             to_input = rep.astype(idx)  # unique id -> input index of its first copy
-            tet_v, tri_v = to_input[tables.tetra_vertices], to_input[tables.triangle_vertices]
+            # np.take: indexing with int32 arrays casts them to intp in chunks (2x slower
+            # than int64 indices for a gather; take converts once)
+            tet_v = np.take(to_input, tables.tetra_vertices)
+            tri_v = np.take(to_input, tables.triangle_vertices)
             tri_opp = np.where(tables.triangle_opposite >= 0,
-                               to_input[np.maximum(tables.triangle_opposite, 0)], -1)
-            edge_v = to_input[tables.edge_vertices]
+                               np.take(to_input, np.maximum(tables.triangle_opposite, 0)), -1)
+            edge_v = np.take(to_input, tables.edge_vertices)
             uq = self._unique_of_input
             twin = to_input[uq]
             v_hull, v_mu, v_Mu = (tables.vertex_on_hull[uq], tables.vertex_mu[uq],

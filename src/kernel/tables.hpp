@@ -13,8 +13,12 @@
 // triangulation for weighted points) drops in there; its radii would need the weighted
 // formulas of geometry.hpp.
 //
-// Memory plan (it sets the order of the work): the returned tables alone take about 1.85 GiB at
-// n = 1e6 (uniform points), so the CGAL triangulation is converted to the tetrahedron tables
+// Index columns are int32 while every count fits (Tables<std::int32_t>), int64 beyond or on
+// request (`wide`): the type is chosen once the insertion has counted the cells and the hull
+// facets, so F and E are known before any table is allocated.
+//
+// Memory plan (it sets the order of the work): the returned tables alone take about 1.24 GiB at
+// n = 1e6 (uniform points; 1.85 GiB with int64 indices), so the CGAL triangulation is converted to the tetrahedron tables
 // (vertices + neighbours) and destroyed before the triangle and edge tables are allocated.
 // Triangles and edges are then derived from the tables: triangle ids by a prefix sum over the
 // faces each tet "owns" (neighbour -1 or of larger id), edges by walking around each edge once
