@@ -69,7 +69,9 @@ class AlphaSpectrum:
         The input, read-only (a copy: never the caller's array).
     tetrahedra, triangles, edges, vertices
         :class:`TetrahedronTable`, :class:`TriangleTable`, :class:`EdgeTable`,
-        :class:`VertexTable`; indices are 0-based rows of ``points``.
+        :class:`VertexTable`; indices are 0-based rows of ``points``, int32 while every count
+        (points, cells, triangles, edges) is at most ``2**31 - 1``, else int64 (one dtype for
+        every index column; docs/concepts.md, "Index dtypes").
     backend : str
         ``"scipy"`` or ``"cgal"``.
 
