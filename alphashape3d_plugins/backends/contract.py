@@ -8,14 +8,15 @@ the unique points the backend was given (``0 .. u-1``; ``-1`` means "none"). Int
 interval where it is on the boundary (Edelsbrunner & Mücke 1994, Table I; R's ``rhoT``, ``muT``,
 ``MuT``); see docs/concepts.md.
 
-Index dtype (a contract change of version 0.x, issue 14): every index column is **int32** when
-each count (unique points ``u``, cells ``T``, triangles ``F``, edges ``E``) is at most
-:data:`INDEX32_MAX_COUNT` (``2**31 - 1``), else **int64**; all index columns of one set of
-tables share the dtype :func:`index_dtype` gives. Int32 halves the index columns (the tables of
-1e6 uniform points: 1.85 -> 1.25 GiB). Code that computes keys from indices (``a * n + b``,
-``4 * cell + col``) must widen first: NumPy 2 keeps ``int32_array * python_int`` in int32 and
-wraps; :func:`alphashape3d_plugins.util.arrays.pair_key` and ``flat_index`` do it. The context
-manager :func:`wide_indices` forces int64 (the tests compare both).
+Index dtype (a contract change, issue 14; before it every index column was int64): every
+index column is **int32** when each count (unique points ``u``, cells ``T``, triangles ``F``,
+edges ``E``) is at most :data:`INDEX32_MAX_COUNT` (``2**31 - 1``), else **int64**; all index
+columns of one set of tables share the dtype :func:`index_dtype` gives. Int32 halves the
+index columns (the tables of 1e6 uniform points: 1.85 -> 1.25 GiB). Code that computes keys
+from indices (``a * n + b``, ``4 * cell + col``) must widen first: NumPy 2 keeps
+``int32_array * python_int`` in int32 and wraps;
+:func:`alphashape3d_plugins.util.arrays.pair_key` and ``flat_index`` do it. The context manager
+:func:`wide_indices` forces int64 (the tests compare both).
 """
 
 from __future__ import annotations
@@ -62,7 +63,6 @@ def index_dtype(*counts: int) -> type[np.signedinteger]:
     if forced_wide() or max((int(c) for c in counts), default=0) > INDEX32_MAX_COUNT:
         return np.int64
     return np.int32
-
 
 
 class ContractError(RuntimeError):
