@@ -135,8 +135,11 @@ def _unique_edges(spec: AlphaSpectrum) -> NDArray[np.integer]:
 def _present_vertices(spec: AlphaSpectrum) -> NDArray[np.bool_]:
     """Unique rows that are vertices of the triangulation (qhull-merged points are not)."""
     def make() -> NDArray[np.bool_]:
+        # A vertex of a cell is an end of an edge, and the contract gives a point in no edge
+        # mu = inf: O(n), not a scatter of the 4T cell corners (which int32 indices made
+        # 1.2x slower: numpy converts them before fancy indexing).
         mask = np.zeros(_n_unique(spec), dtype=bool)
-        mask[_unique_tets(spec).ravel()] = True
+        mask[spec._unique_of_input] = np.isfinite(spec.vertices.mu)
         return mask
     return _cache(spec, "present", make)
 
