@@ -448,14 +448,20 @@ ValueError
 
 namespace {
 
+// The graph functions' node counts: at least `lo`, and int32 node ids.
+void check_node_count(std::int64_t n, std::int64_t lo, const char* name) {
+  if (n < lo)
+    throw std::invalid_argument(std::string(name) + " must be >= " + std::to_string(lo));
+  if (n >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument(std::string(name) + " must be below 2**31 - 1");
+}
+
 template <class I>
 using LinksIn = nb::ndarray<const I, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
 template <class I>
 nb::tuple label_components_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b, bool roots) {
-  if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
-  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
-    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  check_node_count(n_nodes, 0, "n_nodes");
   if (a.shape(0) != b.shape(0)) throw std::invalid_argument("a and b: different lengths");
   const std::int64_t m = std::int64_t(a.shape(0));
   Buf<std::int32_t> parent(std::size_t(n_nodes), 0), label(std::size_t(n_nodes), 0);
@@ -479,9 +485,7 @@ using FlagsIn = nb::ndarray<const bool, nb::ndim<1>, nb::c_contig, nb::device::c
 template <class I>
 nb::tuple label_complex_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn rho, ColumnIn mu,
                            FlagsIn attached, double alpha, bool complement, bool roots) {
-  if (n_nodes < 1) throw std::invalid_argument("n_nodes must be >= 1");
-  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
-    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  check_node_count(n_nodes, 1, "n_nodes");
   const std::int64_t m = std::int64_t(ends.shape(0));
   if (std::int64_t(rho.shape(0)) != m || std::int64_t(mu.shape(0)) != m ||
       std::int64_t(attached.shape(0)) != m)
@@ -502,9 +506,7 @@ nb::tuple label_complex_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn rho, C
 
 template <class I>
 nb::tuple weighted_forest_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn w, bool descending) {
-  if (n_nodes < 1) throw std::invalid_argument("n_nodes must be >= 1");
-  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
-    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  check_node_count(n_nodes, 1, "n_nodes");
   const std::int64_t m = std::int64_t(ends.shape(0));
   if (std::int64_t(w.shape(0)) != m) throw std::invalid_argument("ends and w: different lengths");
   const std::size_t room = std::size_t(std::min<std::int64_t>(m, n_nodes - 1));
@@ -524,9 +526,7 @@ nb::tuple weighted_forest_py(std::int64_t n_nodes, EndsIn<I> ends, ColumnIn w, b
 
 template <class I>
 nb::tuple solid_forest_py(std::int64_t n_cells, EndsIn<I> tt, ColumnIn rho, double floor) {
-  if (n_cells < 1) throw std::invalid_argument("n_cells must be >= 1");
-  if (n_cells >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
-    throw std::invalid_argument("n_cells must be below 2**31 - 1");
+  check_node_count(n_cells, 1, "n_cells");
   if (std::int64_t(rho.shape(0)) != n_cells)
     throw std::invalid_argument("rho must have one value per cell");
   const std::int64_t m = std::int64_t(tt.shape(0));
@@ -564,9 +564,7 @@ NpArray<double> min_per_node_py(std::int64_t n_nodes, CellsIn<I> cells, ColumnIn
 template <class I>
 NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b,
                                  LinksIn<std::int64_t> order) {
-  if (n_nodes < 0) throw std::invalid_argument("n_nodes must be >= 0");
-  if (n_nodes >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
-    throw std::invalid_argument("n_nodes must be below 2**31 - 1");
+  check_node_count(n_nodes, 0, "n_nodes");
   if (a.shape(0) != b.shape(0) || a.shape(0) != order.shape(0))
     throw std::invalid_argument("a, b and order: different lengths");
   const std::int64_t m = std::int64_t(a.shape(0));
