@@ -173,8 +173,9 @@ def test_random_tilings(client, tiles, frac):
 
 
 def test_intervals_bitwise(client):
-    """Every owned triangle's interval (ends above alpha_max as inf) equals the whole cloud's,
-    bit for bit."""
+    """The stored triangles are exactly the owned ones with entry value <= alpha_max, once
+    each over the tiles, and their intervals (entry value, mu, Mu; ends above alpha_max as
+    inf) and attachment equal the whole cloud's, bit for bit."""
     from alphashape3d_plugins import _kernel
 
     pts = random_cloud(4000, seed=5)
@@ -184,20 +185,19 @@ def test_intervals_bitwise(client):
     top = np.where(t["triangle_on_hull"] | (t["triangle_Mu"] > am), np.inf, t["triangle_Mu"])
     keep = low <= am
     ref = {tuple(v): (r, m, x, bool(a)) for v, r, m, x, a in zip(
-        t["triangle_vertices"][keep].tolist(), t["triangle_rho"][keep].tolist(),
+        t["triangle_vertices"][keep].tolist(), low[keep].tolist(),
         np.where(t["triangle_mu"] > am, np.inf, t["triangle_mu"])[keep].tolist(),
         top[keep].tolist(), t["triangle_attached"][keep], strict=True)}
     got = {}
     with TiledAlphaSpectrum(pts, am, tiles=(2, 2, 2), client=client) as ts:
         for k in range(ts.n_tiles):
             d = worker.tile_dir(ts.workdir, k)
-            arr = {n: np.load(d / f"{n}.npy") for n in
-                   ("ids", "core", "fv", "frho", "fmu", "fMu", "fatt")}
-            fv = arr["fv"].astype(np.int64)
-            own = arr["core"][fv[:, 0]]
-            for v, r, m, x, a in zip(arr["ids"][fv[own]].tolist(), arr["frho"][own].tolist(),
-                                     arr["fmu"][own].tolist(), arr["fMu"][own].tolist(),
-                                     arr["fatt"][own], strict=True):
+            ids, core, fv = (np.load(d / f"{n}.npy") for n in ("ids", "core", "fv"))
+            att, lo, mu, big = worker.intervals(d, "f")
+            assert core[fv[:, 0]].all()  # every stored triangle is owned
+            for v, r, m, x, a in zip(ids[fv].tolist(), lo.tolist(), mu.tolist(), big.tolist(),
+                                     att, strict=True):
+                assert tuple(v) not in got  # owned by one tile only
                 got[tuple(v)] = (r, m, x, bool(a))
     assert got.keys() == ref.keys()
     assert got == ref

@@ -263,6 +263,12 @@ class TiledAlphaSpectrum:
         # them, a piece each, for the bounds and for the binning; one in the client's memory
         # is streamed by the client.
         pieces = self.source.pieces()
+        # a work directory used before: its tiles and shapes are not this run's (part files
+        # are appended to, and a build that finds its tile done keeps it)
+        for sub in ("part", "tiles"):
+            shutil.rmtree(self.workdir / sub, ignore_errors=True)
+        for old in [*self.workdir.glob("at-*"), *self.workdir.glob("ply-*")]:
+            shutil.rmtree(old, ignore_errors=True)
         if pieces is None:
             lo, hi = bounds(self.source)
         else:
@@ -445,7 +451,7 @@ class TiledAlphaShape:
         parts: list[list[NDArray]] = [[] for _ in names]
         for k in self._tiles:
             for i, n in enumerate(names):
-                parts[i].append(np.load(self._dir(k) / f"{n}.npy"))
+                parts[i].append(worker.shape_array(self.spectrum.workdir, self._tag, k, n))
         return [np.concatenate(p) for p in parts]
 
     # ------------------------------------------------------------------ sums
@@ -661,6 +667,8 @@ class TiledAlphaShape:
         counts_r = sp._run.map("ply ranges", worker.ply_vertices_range, ranges,
                                str(sp.workdir), self._tag, str(files),
                                str(tmp / "starts.npy"), per_tile=per_r)
+        for k in self._tiles:  # merged into the ranges' files
+            Path(per[k][2]).unlink(missing_ok=True)
         n_vertices = sum(counts_r.values())
         if n_vertices >= 2**31:
             raise ValueError("the mesh has more than 2^31 vertices: PLY int indices overflow")
@@ -674,11 +682,13 @@ class TiledAlphaShape:
                     np.lib.format.read_magic(src)
                     np.lib.format.read_array_header_1_0(src)
                     shutil.copyfileobj(src, fh, 1 << 22)
+                Path(per_r[r][1]).unlink()
         # 3. each tile: its faces against that numbering
         per_f = {k: (str(tmp / "index.npy"), str(tmp / f"{k:06d}.bin")) for k in self._tiles}
         counts = sp._run.map("ply", worker.ply_tile, self._tiles, str(sp.workdir), self._tag,
                              per_tile=per_f)
         n_faces = sum(counts.values())
+        (tmp / "index.npy").unlink()
         header = ("ply\nformat binary_little_endian 1.0\ncomment alphashape3d-plugins tiled, "
                   f"alpha {self.alpha!r}\nelement vertex {n_vertices}\nproperty double x\n"
                   "property double y\nproperty double z\nproperty int64 input_index\n"
@@ -691,6 +701,7 @@ class TiledAlphaShape:
             for src_path in [per_r[r][0] for r in ranges] + [per_f[k][1] for k in self._tiles]:
                 with open(src_path, "rb") as src:
                     shutil.copyfileobj(src, fh, 1 << 22)
+                Path(src_path).unlink()  # the disk holds each row once (but for a chunk)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(part, path)

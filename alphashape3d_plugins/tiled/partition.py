@@ -336,16 +336,21 @@ def bounds(src: Source) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return lo, hi
 
 
+def part_dir(workdir: Path, k: int) -> Path:
+    """The folder of tile ``k``'s raw files (removed by the tile's build once it is done)."""
+    return Path(workdir) / "part" / f"{k:06d}"
+
+
 def part_paths(workdir: Path, k: int, piece: int = 0) -> tuple[Path, Path]:
     """The raw files (coordinates, global ids) of tile ``k`` written from piece ``piece`` of
     the source (the client's streamed pass writes piece 0 only)."""
-    base = workdir / "part" / f"{k:06d}"
+    base = part_dir(workdir, k)
     return base / f"{piece:06d}.xyz", base / f"{piece:06d}.ids"
 
 
 def tile_parts(workdir: Path, k: int) -> list[tuple[Path, Path]]:
     """Every piece's raw files of tile ``k``, in input order (pieces are numbered in it)."""
-    base = workdir / "part" / f"{k:06d}"
+    base = part_dir(workdir, k)
     if not base.is_dir():
         return []
     return [(x, x.with_suffix(".ids")) for x in sorted(base.glob("*.xyz"))]

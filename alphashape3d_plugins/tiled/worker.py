@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -29,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..backends.cgal import load_kernel
-from ..delaunay import cell_neighbors, label_components
+from ..delaunay import label_components
 from ..orient import faces_into
 from ..tables import (
     EXTERIOR,
@@ -39,7 +40,7 @@ from ..tables import (
     classify_tetrahedra,
     classify_vertices,
 )
-from .partition import TileGrid, tile_parts
+from .partition import TileGrid, part_dir, tile_parts
 
 __all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
            "ply_tile"]
@@ -154,32 +155,87 @@ def _unique_points(pts: NDArray[np.float64], ids: NDArray[np.int64]
     return first[perm], local_of
 
 
-def _kept(t: dict[str, NDArray], kind: str, amax: float, core_pad: NDArray[np.bool_]
-          ) -> tuple[NDArray, ...]:
-    """The ``kind`` ("triangle" or "edge") rows of the kernel's tables that a tile keeps:
-    entry value <= alpha_max (the others are EXTERIOR at every allowed alpha; a simplex with
-    a sentinel vertex has an entry value far above it) and a core vertex. Returns (rows,
-    vertices, attached, rho, mu, Mu), Mu set to inf on the hull and above alpha_max; the
-    kernel's arrays are popped from ``t`` (freed as used)."""
-    v = t.pop(f"{kind}_vertices")
+def _save_sparse(d: Path, name: str, x: NDArray, mask: NDArray[np.bool_]) -> None:
+    """Column ``x`` stored only where ``mask`` holds (its values there, the mask as bits); the
+    other rows are filled on load (:func:`_load_sparse`)."""
+    np.save(d / f"{name}.npy", np.ascontiguousarray(x[mask]))
+    np.save(d / f"{name}_bits.npy", np.packbits(mask))
+
+
+def _load_sparse(d: Path, name: str, fill: NDArray) -> tuple[NDArray, NDArray[np.bool_]]:
+    """(the column saved by :func:`_save_sparse`, its mask); ``fill`` (an array of the
+    column's length, overwritten and returned) gives the rows outside the mask."""
+    mask = np.unpackbits(np.load(d / f"{name}_bits.npy"), count=len(fill)).astype(bool)
+    fill[mask] = np.load(d / f"{name}.npy")
+    return fill, mask
+
+
+def intervals(d: Path, kind: str) -> tuple[NDArray[np.bool_], NDArray[np.float64],
+                                            NDArray[np.float64], NDArray[np.float64]]:
+    """(attached, low, mu, Mu) of the stored triangles (``kind`` "f") or edges ("e") of the
+    tile folder ``d``: ``low`` is the entry value (``rho`` if unattached, else ``mu``), ends
+    above alpha_max and the top end of hull simplices are inf. Stored: ``mu`` in full,
+    ``low`` only where unattached, ``Mu`` only where finite."""
+    mu = np.load(d / f"{kind}mu.npy")
+    big, _ = _load_sparse(d, f"{kind}Mu", np.full(len(mu), _INF))
+    low, unattached = _load_sparse(d, f"{kind}low", mu.copy())
+    return ~unattached, low, mu, big
+
+
+def _vertex_mu(d: Path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(mu, Mu) of the tile's unique points (Mu inf on the hull and above alpha_max)."""
+    vmu = np.load(d / "vmu.npy")
+    return vmu, _load_sparse(d, "vMu", np.full(len(vmu), _INF))[0]
+
+
+def input_rows(d: Path, core: NDArray[np.bool_], ids: NDArray[np.int64]
+               ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """(global index, unique row) of the tile's core input points, duplicates included. A
+    tile without duplicates stores nothing: its core points are its core rows."""
+    if (d / "inp_ids.npy").exists():
+        inp_ids, inp_row = _load(d, "inp_ids", "inp_row")
+        return inp_ids, inp_row
+    rows = np.flatnonzero(core)
+    return ids[rows], rows
+
+
+def _entry_kept(t: dict[str, NDArray], kind: str, amax: float
+                ) -> tuple[NDArray[np.int64], NDArray, NDArray[np.bool_], NDArray[np.float64],
+                           NDArray[np.float64]]:
+    """The ``kind`` ("triangle" or "edge") rows of the kernel's tables whose entry value is
+    <= alpha_max (the others are EXTERIOR at every allowed alpha; a simplex with a sentinel
+    vertex has an entry value far above it): (rows, vertices, attached, low, mu) of those,
+    the kernel's arrays popped from ``t`` (freed as used)."""
     att = t.pop(f"{kind}_attached")
-    rho, mu = t.pop(f"{kind}_rho"), t.pop(f"{kind}_mu")
-    keep = np.flatnonzero(np.where(att, mu, rho) <= amax)
-    v = v[keep]
-    sel = core_pad[v].any(axis=1)
-    keep, v = keep[sel], v[sel]
+    mu = t.pop(f"{kind}_mu")
+    low = np.where(att, mu, t.pop(f"{kind}_rho"))
+    keep = np.flatnonzero(low <= amax)
+    v = t.pop(f"{kind}_vertices")[keep]
+    return keep, v, att[keep], low[keep], mu[keep]
+
+
+def _top(t: dict[str, NDArray], kind: str, keep: NDArray[np.int64], amax: float
+         ) -> NDArray[np.float64]:
+    """``Mu`` of the rows ``keep``: inf on the hull and above alpha_max."""
     big = t.pop(f"{kind}_Mu")[keep]
     big[t.pop(f"{kind}_on_hull")[keep] | (big > amax)] = _INF
-    return keep, v, att[keep], rho[keep], mu[keep], big
+    return big
 
 
 def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> dict[str, Any]:
-    """Triangulate tile ``k`` and store what it owns (see the module docstring)."""
+    """Triangulate tile ``k`` and store what it owns (see the module docstring); its part
+    files are deleted once the tables are written."""
     work = Path(workdir)
     _maybe_fail(work, k)
     clock = _Clock()
     g = TileGrid.from_dict(grid)
     d = tile_dir(work, k)
+    done = d / "summary.json"
+    if done.exists() and not part_dir(work, k).exists():
+        # built before (a retry after the worker died between the summary and its reply)
+        old: dict[str, Any] = json.loads(done.read_text())
+        if old.get("alpha_max") == alpha_max:
+            return old
     d.mkdir(parents=True, exist_ok=True)
     parts = tile_parts(work, k)  # in input order: piece by piece, rows in order in each
     if parts:
@@ -205,48 +261,75 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]  # sentinels are never in the core
     amax = alpha_max
 
-    # cells: all of them (point location), the owned ones with radius <= alpha_max
-    del t["tetra_neighbors"]  # rebuilt from the cells if contains() is ever asked
-    tv = t.pop("tetra_vertices").astype(small)
+    # cells: the owned ones with radius <= alpha_max (vertices, radius, volume). All the
+    # cells (point location) are not stored: contains() triangulates the tile again.
+    del t["tetra_neighbors"]
+    tv = t.pop("tetra_vertices")
     trho = t.pop("tetra_rho")
-    tmin = tv.min(axis=1)
-    own_t = np.flatnonzero(core_pad[tmin] & (trho <= amax))
-    del tmin
-    _save(d, pts=allp, ids=uids, core=ucore, owner=tile_of if plain else tile_of[rep],
-          tv=tv, trho=trho, own_t=own_t, tvol=_volumes(allp, tv[own_t]))
+    own_t = np.flatnonzero(core_pad[tv.min(axis=1)] & (trho <= amax))
+    ct = tv[own_t].astype(small)
+    n_cells, n_tet = int(len(tv)), int(len(own_t))
+    owner = (tile_of if plain else tile_of[rep]).astype(np.int32 if g.n_tiles < 2**31
+                                                        else np.int64)
+    _save(d, pts=allp, ids=uids, core=ucore, owner=owner, ct=ct, crho=trho[own_t],
+          cvol=_volumes(allp, ct))
+    del own_t, ct, owner
     clock("cells")
 
-    # triangles with a core vertex and entry value <= alpha_max (the others are EXTERIOR at
-    # every allowed alpha); with the first cell and its opposite vertex, for orientation
-    fkeep, fv, fatt, frho, fmu, fMu = _kept(t, "triangle", amax, core_pad)
-    ft0 = t.pop("triangle_tetra")[fkeep, 0]
+    # owned triangles (lowest vertex in the core; rows are sorted) with entry value <=
+    # alpha_max; their orientation is read here off their first cell and that cell's
+    # opposite vertex (bit 0 of fflag), and bit 1 says whether that cell is the smaller of
+    # the two (its radius is then the triangle's mu, else its Mu): at(alpha) needs no cells
+    fkeep, fv, fatt, flow, fmu = _entry_kept(t, "triangle", amax)
+    own = np.flatnonzero(core_pad[fv[:, 0]])
+    fkeep, fv, fatt, flow, fmu = fkeep[own], fv[own], fatt[own], flow[own], fmu[own]
+    fMu = _top(t, "triangle", fkeep, amax)
+    f0 = t.pop("triangle_tetra")[fkeep, 0]
     fo0 = t.pop("triangle_opposite")[fkeep, 0]
-    n_tri_owned = int(np.count_nonzero(core_pad[fv[:, 0]]))
-    _save(d, fv=fv.astype(small), ft0=ft0.astype(small), fo0=fo0.astype(small),
-          fatt=fatt, frho=_cap(frho, amax), fmu=_cap(fmu, amax), fMu=fMu)
-    del fv, fatt, frho, fmu, fMu, ft0, fo0, fkeep
+    into0 = faces_into(tv[f0].astype(np.int64), fv.astype(np.int64), fo0.astype(np.int64))
+    f0_low = trho[f0] == fmu  # the kernel's mu is the smaller of the two cells' radii
+    del tv, trho, f0, fo0, fkeep
+    _save(d, fv=fv.astype(small), fflag=into0.astype(np.uint8) | (f0_low.astype(np.uint8) << 1),
+          fmu=_cap(fmu, amax))
+    _save_sparse(d, "flow", flow, ~fatt)
+    _save_sparse(d, "fMu", fMu, np.isfinite(fMu))
+    n_tri_owned = int(len(fv))
+    del fv, fatt, flow, fmu, fMu, into0, f0_low
     clock("triangles")
 
-    _, ev, eatt, erho, emu, eMu = _kept(t, "edge", amax, core_pad)
+    # edges with a core vertex (owned or not: the local components need every edge of the
+    # complex at a core vertex) and entry value <= alpha_max
+    ekeep, ev, eatt, elow, emu = _entry_kept(t, "edge", amax)
+    sel = np.flatnonzero(core_pad[ev].any(axis=1))
+    ekeep, ev, eatt, elow, emu = ekeep[sel], ev[sel], eatt[sel], elow[sel], emu[sel]
+    eMu = _top(t, "edge", ekeep, amax)
     n_edge_owned = int(np.count_nonzero(core_pad[ev[:, 0]]))
-    _save(d, ev=ev.astype(small), eatt=eatt, erho=_cap(erho, amax), emu=_cap(emu, amax),
-          eMu=eMu)
-    del ev, eatt, erho, emu, eMu
+    _save(d, ev=ev.astype(small), emu=_cap(emu, amax))
+    _save_sparse(d, "elow", elow, ~eatt)
+    _save_sparse(d, "eMu", eMu, np.isfinite(eMu))
+    del ev, eatt, elow, emu, eMu, ekeep
     clock("edges")
 
-    # the core input points (duplicates included) and their unique row
+    # vertices; the core input points (duplicates included) and their unique row, stored
+    # only when the tile has duplicates
     inp = np.flatnonzero(core_in)
     vMu = t.pop("vertex_Mu")[:m]
     vMu[t.pop("vertex_on_hull")[:m] | (vMu > amax)] = _INF
-    _save(d, vmu=_cap(t.pop("vertex_mu")[:m], amax), vMu=vMu, inp_ids=ids[inp],
-          inp_row=local_of[inp])
+    _save(d, vmu=_cap(t.pop("vertex_mu")[:m], amax))
+    _save_sparse(d, "vMu", vMu, np.isfinite(vMu))
+    if not plain:
+        _save(d, inp_ids=ids[inp], inp_row=local_of[inp])
     clock("vertices")
     summary = {"tile": k, "points": int(len(pts)), "core_points": int(len(inp)),
-               "unique": int(m), "core_unique": int(ucore.sum()), "cells": int(len(tv)),
-               "tetrahedra": int(len(own_t)), "triangles": n_tri_owned, "edges": n_edge_owned,
+               "unique": int(m), "core_unique": int(ucore.sum()),
+               "cells": n_cells, "tetrahedra": n_tet, "triangles": n_tri_owned, "edges": n_edge_owned,
                "seconds": clock.total, "stage_seconds": clock.stages,
-               "peak_rss_mb": _peak_mb(), "worker_pid": os.getpid()}
-    (d / "summary.json").write_text(json.dumps(summary))
+               "peak_rss_mb": _peak_mb(), "worker_pid": os.getpid(), "alpha_max": alpha_max,
+               "bytes": int(sum(f.stat().st_size for f in d.iterdir()))}
+    tmp = d / f"summary-{os.getpid()}.json"
+    tmp.write_text(json.dumps(summary))
+    os.replace(tmp, done)
+    shutil.rmtree(part_dir(work, k), ignore_errors=True)
     return summary
 
 
@@ -269,43 +352,38 @@ def shape_dir(workdir: str | Path, tag: str, k: int) -> Path:
 
 
 def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
-    """Classify tile ``k``'s owned simplices at ``alpha``; store the oriented regular faces
-    and the local components (the simplex lists: :func:`simplices_tile`, on demand); return
-    counts, sums and the links of local components to vertices of other tiles."""
+    """Classify tile ``k``'s owned simplices at ``alpha``; store which stored triangles are
+    the regular faces and how each turns, and the local components (the simplex lists:
+    :func:`simplices_tile`, on demand); return counts, sums and the links of local
+    components to vertices of other tiles."""
     work = Path(workdir)
     _maybe_fail(work, k)
     d = tile_dir(work, k)
     out = shape_dir(work, tag, k)
     out.mkdir(parents=True, exist_ok=True)
-    (core, own_t, tvol, fv, ft0, fo0, fatt, frho, fmu, fMu, ev, eatt, erho, emu, eMu, inp_ids,
-     inp_row) = _load(
-        d, "core", "own_t", "tvol", "fv", "ft0", "fo0", "fatt", "frho", "fmu", "fMu", "ev",
-        "eatt", "erho", "emu", "eMu", "inp_ids", "inp_row")
-    # read only where needed: the owned cells, the cells and points of regular faces
-    pts, ids, tv, trho = _load(d, "pts", "ids", "tv", "trho", mmap=True)
+    core, ct, crho, cvol, fv, fflag, ev, ids, owner = _load(
+        d, "core", "ct", "crho", "cvol", "fv", "fflag", "ev", "ids", "owner")
+    fatt, flow, fmu, fMu = intervals(d, "f")
+    eatt, elow, emu, eMu = intervals(d, "e")
+    pts, = _load(d, "pts", mmap=True)  # read only at the regular faces' vertices
     m = len(ids)
-    # tetrahedra (volumes of the owned cells: computed by the build)
-    own_rho = trho[own_t]
-    tstate = classify_tetrahedra(own_rho, alpha)
-    inside = tstate == INTERIOR
-    vol = tvol[inside]
-    # triangles (kept: a core vertex, entry <= alpha_max); owned: lowest vertex in the core
-    fstate = classify_faces(np.isinf(fMu), fatt, frho, fmu, fMu, alpha)
-    fown = core[fv[:, 0]]
-    reg = np.flatnonzero(fown & (fstate == REGULAR))
+    # tetrahedra: the owned cells up to alpha_max (volumes computed by the build)
+    inside = classify_tetrahedra(crho, alpha) == INTERIOR
+    vol = cvol[inside]
+    # triangles: every stored one is owned (lowest vertex in the core, entry <= alpha_max)
+    fstate = classify_faces(np.isinf(fMu), fatt, flow, fmu, fMu, alpha)
+    reg = np.flatnonzero(fstate == REGULAR)
     a = pts[fv[reg, 0]]
     nrm = np.cross(pts[fv[reg, 1]] - a, pts[fv[reg, 2]] - a)
     area = float(0.5 * np.linalg.norm(nrm, axis=1).sum())
-    # outward orientation, read off the first incident cell's vertex order (as the core)
-    f0 = ft0[reg].astype(np.int64)
-    first_in = trho[f0] < alpha  # a kept triangle is never on the tile's hull (sentinels)
-    into0 = faces_into(tv[f0].astype(np.int64), fv[reg], fo0[reg].astype(np.int64))
-    faces = fv[reg].copy()
-    turn = into0 == first_in
-    faces[turn] = faces[turn][:, [0, 2, 1]]
-    flow = np.where(fatt[reg], fmu[reg], frho[reg])
+    # outward orientation: the stored row faces into its first cell (bit 0), which is in
+    # the shape when its radius (mu if bit 1, else Mu) is below alpha; values above alpha_max
+    # are inf and alpha <= alpha_max, so the test is the cell's own radius < alpha
+    flag = fflag[reg]
+    first_in = np.where(flag & 2 > 0, fmu[reg] < alpha, fMu[reg] < alpha)
+    turn = (flag & 1 > 0) == first_in
     # edges
-    estate = classify_faces(np.isinf(eMu), eatt, erho, emu, eMu, alpha)
+    estate = classify_faces(np.isinf(eMu), eatt, elow, emu, eMu, alpha)
     eown = core[ev[:, 0]]
     # local components over every kept edge of the complex (each has a core vertex, so its
     # state is the whole cloud's); roots are core vertices
@@ -322,11 +400,11 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     okr = in_cx & (root_of_lab[lab] < big) if m else in_cx
     vroot[okr] = ids[root_of_lab[lab[okr]]]
     halo_v = np.flatnonzero(in_cx & ~core)
-    owner, = _load(d, "owner")
-    links = np.stack([ids[halo_v], vroot[halo_v], owner[halo_v]], axis=1)
+    links = np.stack([ids[halo_v], vroot[halo_v], owner[halo_v]], axis=1).astype(np.int64)
     # per input point of the core: root; per root: points, first input index, volume
+    inp_ids, inp_row = input_rows(d, core, ids)
     proot = vroot[inp_row]
-    cvol_root = vroot[tv[own_t[inside]].min(axis=1)] if inside.any() else np.zeros(0, np.int64)
+    cvol_root = vroot[ct[inside].min(axis=1)] if inside.any() else np.zeros(0, np.int64)
     roots = np.unique(vroot[core & in_cx])
     ri = np.searchsorted(roots, proot[proot >= 0])
     r_count = np.bincount(ri, minlength=len(roots)).astype(np.int64)
@@ -334,18 +412,52 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     np.minimum.at(r_first, ri, inp_ids[proot >= 0])
     r_vol = np.bincount(np.searchsorted(roots, cvol_root), weights=vol,
                         minlength=len(roots)) if len(roots) else np.zeros(0)
-    vid = np.unique(faces)
-    _save(out, inp_ids=inp_ids, inp_root=proot, roots=roots, r_count=r_count,
-          r_first=r_first, r_vol=r_vol,
-          faces=ids[faces], face_low=flow, mesh_ids=ids[vid], mesh_pts=pts[vid],
-          core_ids=ids[core], core_root=vroot[core])
+    n_mesh_vertices = int(len(np.unique(fv[reg])))
+    _save(out, inp_root=proot, roots=roots, r_count=r_count, r_first=r_first, r_vol=r_vol,
+          reg=reg.astype(np.int32 if len(fv) < 2**31 else np.int64), turn=turn,
+          core_root=vroot[core])
     counts = {
-        "T": int(np.count_nonzero(inside)), "F": int(np.count_nonzero(fstate[fown] != EXTERIOR)),
+        "T": int(np.count_nonzero(inside)), "F": int(np.count_nonzero(fstate != EXTERIOR)),
         "E": int(np.count_nonzero(estate[eown] != EXTERIOR)), "V": int(np.count_nonzero(core)),
     }
     return {"tile": k, "volume": float(vol.sum()), "area": area, "counts": counts,
             "regular_faces": int(len(reg)), "n_roots": int(len(roots)), "links": links,
-            "mesh_vertices": int(len(vid))}
+            "mesh_vertices": n_mesh_vertices}
+
+
+def _local_faces(d: Path, out: Path) -> tuple[NDArray, NDArray[np.int64]]:
+    """(the regular faces of a shape as rows of the tile's points, outward; their rows in
+    the tile's triangle table)."""
+    fv, = _load(d, "fv", mmap=True)
+    reg, turn = _load(out, "reg", "turn")
+    faces = np.array(fv[reg])
+    faces[turn] = faces[turn][:, [0, 2, 1]]
+    return faces, reg
+
+
+def shape_array(workdir: str | Path, tag: str, k: int, name: str) -> NDArray:
+    """One array of tile ``k``'s shape ``tag``, as the client gathers them: ``faces``
+    (global ids, outward), ``face_low`` (their entry values), ``mesh_ids`` and ``mesh_pts``
+    (the vertices they use), ``inp_ids`` (the core input points) are rebuilt from the
+    tile's tables; the others are read from the shape's folder."""
+    d = tile_dir(workdir, k)
+    out = shape_dir(workdir, tag, k)
+    if name == "inp_ids":
+        core, ids = _load(d, "core", "ids")
+        return input_rows(d, core, ids)[0]
+    if name in ("faces", "face_low", "mesh_ids", "mesh_pts"):
+        faces, reg = _local_faces(d, out)
+        if name == "face_low":
+            return intervals(d, "f")[1][reg]
+        ids, = _load(d, "ids")
+        if name == "faces":
+            return ids[faces]
+        vid = np.unique(faces)
+        if name == "mesh_ids":
+            return ids[vid]
+        pts, = _load(d, "pts", mmap=True)
+        return np.asarray(pts[vid])
+    return np.load(out / f"{name}.npy")
 
 
 def simplices_tile(workdir: str, k: int, alpha: float, tag: str) -> int:
@@ -356,27 +468,33 @@ def simplices_tile(workdir: str, k: int, alpha: float, tag: str) -> int:
     d = tile_dir(work, k)
     out = shape_dir(work, tag, k)
     out.mkdir(parents=True, exist_ok=True)
-    (ids, core, trho, own_t, fv, fatt, frho, fmu, fMu, ev, eatt, erho, emu, eMu, vmu, vMu,
-     inp_row) = _load(d, "ids", "core", "trho", "own_t", "fv", "fatt", "frho", "fmu", "fMu",
-                      "ev", "eatt", "erho", "emu", "eMu", "vmu", "vMu", "inp_row")
-    tv, = _load(d, "tv", mmap=True)
-    tstate = classify_tetrahedra(trho[own_t], alpha)
-    tin = own_t[tstate != EXTERIOR]
-    fstate = classify_faces(np.isinf(fMu), fatt, frho, fmu, fMu, alpha)
-    own_f = np.flatnonzero(core[fv[:, 0]] & (fstate != EXTERIOR))
-    estate = classify_faces(np.isinf(eMu), eatt, erho, emu, eMu, alpha)
+    ids, core, crho, ct, fv, ev = _load(d, "ids", "core", "crho", "ct", "fv", "ev")
+    tstate = classify_tetrahedra(crho, alpha)
+    tin = tstate != EXTERIOR
+    fstate = classify_faces(*_hull_first(intervals(d, "f")), alpha)
+    own_f = np.flatnonzero(fstate != EXTERIOR)
+    estate = classify_faces(*_hull_first(intervals(d, "e")), alpha)
     own_e = np.flatnonzero(core[ev[:, 0]] & (estate != EXTERIOR))
+    vmu, vMu = _vertex_mu(d)
     vstate = classify_vertices(np.isinf(vMu), vmu, vMu, alpha)
-    _save(out, tet=ids[tv[tin]], tet_state=tstate[tstate != EXTERIOR],
+    _, inp_row = input_rows(d, core, ids)
+    _save(out, tet=ids[ct[tin]], tet_state=tstate[tin],
           tri=ids[fv[own_f]], tri_state=fstate[own_f], edge=ids[ev[own_e]],
           edge_state=estate[own_e], inp_state=vstate[inp_row])
-    return int(len(tin))
+    return int(np.count_nonzero(tin))
+
+
+def _hull_first(iv: tuple[NDArray, ...]) -> tuple[NDArray, ...]:
+    """(on_hull, attached, low, mu, Mu) for :func:`classify_faces` from :func:`intervals`."""
+    att, low, mu, big = iv
+    return np.isinf(big), att, low, mu, big
 
 
 def lookup_roots(workdir: str, k: int, tag: str, gids: NDArray[np.int64]) -> NDArray[np.int64]:
     """Roots (in tile ``k``, which owns them) of the core vertices ``gids``."""
-    out = shape_dir(workdir, tag, k)
-    core_ids, core_root = _load(out, "core_ids", "core_root")
+    core, ids = _load(tile_dir(workdir, k), "core", "ids")
+    core_ids = ids[core]
+    core_root, = _load(shape_dir(workdir, tag, k), "core_root")
     pos = np.searchsorted(core_ids, gids)
     pos = np.minimum(pos, max(len(core_ids) - 1, 0))
     if len(gids) and not (core_ids[pos] == gids).all():
@@ -384,18 +502,28 @@ def lookup_roots(workdir: str, k: int, tag: str, gids: NDArray[np.int64]) -> NDA
     return core_root[pos]
 
 
-def _neighbors(d: Path, tv: NDArray[np.int64]) -> NDArray[np.int64]:
-    """The cells' neighbours (face opposite vertex i), rebuilt from the cells on the first
-    ``contains`` of the tile and kept in its folder (the build does not store them: most
-    runs never locate points)."""
-    path = d / "tn.npy"
-    if path.exists():
-        return np.ascontiguousarray(np.load(path), dtype=np.int64)
-    tn = cell_neighbors(tv)
-    tmp = d / f"tn-{os.getpid()}.npy"
-    np.save(tmp, tn.astype(np.int32 if len(tv) < 2**31 else np.int64))
-    os.replace(tmp, path)
-    return tn
+def _cells(d: Path, pts: NDArray[np.float64]
+           ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
+    """All the tile's cells, their neighbours and radii, for point location: the build does
+    not store them (most runs never locate points); the first ``contains`` of the tile
+    triangulates its points again (the same kernel on the same points: the same cells) and
+    keeps them in its folder."""
+    names = ("tv", "tn", "trho")
+    if all((d / f"{n}.npy").exists() for n in names):
+        tv, tn, trho = _load(d, *names)
+        return (np.ascontiguousarray(tv, dtype=np.int64),
+                np.ascontiguousarray(tn, dtype=np.int64), trho)
+    t = _kernel().spectrum(np.ascontiguousarray(pts), parallel=False)
+    tv = np.ascontiguousarray(t["tetra_vertices"], dtype=np.int64)
+    tn = np.ascontiguousarray(t["tetra_neighbors"], dtype=np.int64)
+    trho = np.array(t["tetra_rho"])
+    del t
+    small = np.int32 if len(pts) < 2**31 and len(tv) < 2**31 else np.int64
+    for n, arr in (("trho", trho), ("tv", tv.astype(small)), ("tn", tn.astype(small))):
+        tmp = d / f"{n}-{os.getpid()}.npy"
+        np.save(tmp, arr)
+        os.replace(tmp, d / f"{n}.npy")
+    return tv, tn, trho
 
 
 def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float64]
@@ -407,9 +535,8 @@ def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float6
         return np.zeros(0, dtype=bool)
     kernel = _kernel()
     d = tile_dir(workdir, k)
-    pts, tv, trho = _load(d, "pts", "tv", "trho")
-    tv = np.ascontiguousarray(tv, dtype=np.int64)
-    tn = _neighbors(d, tv)
+    pts, = _load(d, "pts")
+    tv, tn, trho = _cells(d, pts)
     q = np.ascontiguousarray(queries, dtype=np.float64)
     from scipy.spatial import cKDTree
 
@@ -465,7 +592,8 @@ def ply_vertices_tile(workdir: str, k: int, tag: str, n_ranges: int, n_points: i
     """The mesh vertices tile ``k``'s faces use, once each and sorted by global id, as PLY
     vertex records in ``out_path`` (.npy); returns where each of ``n_ranges`` equal ranges
     of global ids starts in them (``n_ranges + 1`` rows)."""
-    ids, pts = _load(shape_dir(workdir, tag, k), "mesh_ids", "mesh_pts")
+    ids = shape_array(workdir, tag, k, "mesh_ids")
+    pts = shape_array(workdir, tag, k, "mesh_pts")
     uid, first = np.unique(ids, return_index=True)
     rec = np.empty(len(uid), dtype=PLY_VERTEX)
     rec["x"], rec["y"], rec["z"] = pts[first].T
@@ -496,7 +624,7 @@ def ply_vertices_range(workdir: str, r: int, tag: str, files: str, starts: str,
 def ply_tile(workdir: str, k: int, tag: str, index_ids: str, out_path: str) -> int:
     """Faces of tile ``k`` as PLY rows (uchar 3, int a, b, c) against the vertex numbering in
     ``index_ids`` (sorted global ids of the mesh vertices); returns the face count."""
-    faces, = _load(shape_dir(workdir, tag, k), "faces")
+    faces = shape_array(workdir, tag, k, "faces")
     index = np.load(index_ids, mmap_mode="r")
     rows = np.searchsorted(index, faces.ravel()).reshape(-1, 3)
     rec = np.zeros(len(rows), dtype=[("n", "u1"), ("v", "<i4", (3,))])
