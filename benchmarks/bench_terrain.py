@@ -14,7 +14,9 @@
    alpha = alpha_max = ``--spacings`` x the mean 2D spacing 1 / sqrt(density).
 3. Reports wall time per stage, points/s, the peak resident set of every worker process
    (VmHWM), the client's peak, disk used (LAZ input, work directory at its largest, PLY),
-   and the machine load before and after every stage.
+   and the machine load before and after every stage. A thread samples the work directory's
+   size and the disk's free space every ``--sample`` seconds (the peak is reported) and stops
+   the run (KeyboardInterrupt) if the disk's free space falls below ``--min-free`` GB.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import os
 import resource
 import shutil
 import sys
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -89,6 +92,45 @@ def du(path: Path) -> int:
     return sum(f.stat().st_size for f in path.rglob("*") if f.is_file()) if path.exists() else 0
 
 
+class DiskWatch:
+    """Samples the work directory's size and the disk's free space in a thread; interrupts
+    the main thread when the free space falls below ``min_free`` bytes."""
+
+    def __init__(self, work: Path, every: float, min_free: float) -> None:
+        self.work, self.every, self.min_free = work, every, min_free
+        self.peak_work = 0
+        self.min_free_seen = float("inf")
+        self.samples: list[tuple[float, int, int, float]] = []
+        self.stopped_for_disk = False
+        self._stop = threading.Event()
+        self._t0 = time.perf_counter()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        import _thread
+
+        while not self._stop.wait(self.every):
+            try:
+                w = du(self.work)
+            except OSError:  # files removed while listed
+                continue
+            free = shutil.disk_usage(self.work.parent).free
+            self.peak_work = max(self.peak_work, w)
+            self.min_free_seen = min(self.min_free_seen, free)
+            self.samples.append((round(time.perf_counter() - self._t0, 1), w, free, load()))
+            if free < self.min_free:
+                print(f"disk free {free / 1e9:.1f} GB < {self.min_free / 1e9:.1f} GB: "
+                      "stopping the run", flush=True)
+                self.stopped_for_disk = True
+                _thread.interrupt_main()
+                return
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=float, default=1e8)
@@ -101,6 +143,8 @@ def main() -> None:
     ap.add_argument("--ply", action="store_true")
     ap.add_argument("--keep-input", action="store_true")
     ap.add_argument("--json")
+    ap.add_argument("--sample", type=float, default=10.0)
+    ap.add_argument("--min-free", type=float, default=5.0)
     a = ap.parse_args()
     import distributed
 
@@ -132,6 +176,8 @@ def main() -> None:
     client = distributed.Client(cluster)
     work = folder / "work"
     shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    watch = DiskWatch(work, a.sample, a.min_free * 1e9)
     try:
         marks: dict[str, float] = {}
         t_all = time.perf_counter()
@@ -172,10 +218,17 @@ def main() -> None:
         out["worker_peak_mb"] = sorted(float(v) for v in client.run(_worker_peak).values())
         out["client_peak_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
         print(json.dumps({k: out[k] for k in ("total_seconds", "points_per_s",
-                                              "worker_peak_mb", "client_peak_mb")}),
+                                              "worker_peak_mb", "client_peak_mb")}
+                         | {"work_peak_bytes": watch.peak_work}),
               flush=True)
+        out["work_peak_bytes"] = watch.peak_work
+        out["work_peak_bytes_per_point"] = watch.peak_work / n
         ts.close()
     finally:
+        watch.stop()
+        out["disk_min_free_bytes"] = watch.min_free_seen
+        out["disk_samples"] = watch.samples
+        out["stopped_for_disk"] = watch.stopped_for_disk
         client.close()
         cluster.close()
         shutil.rmtree(work, ignore_errors=True)

@@ -264,10 +264,10 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     # cells: the owned ones with radius <= alpha_max (vertices, radius, volume). All the
     # cells (point location) are not stored: contains() triangulates the tile again.
     del t["tetra_neighbors"]
-    tv = t.pop("tetra_vertices")
+    tv = t.pop("tetra_vertices").astype(small)
     trho = t.pop("tetra_rho")
     own_t = np.flatnonzero(core_pad[tv.min(axis=1)] & (trho <= amax))
-    ct = tv[own_t].astype(small)
+    ct = tv[own_t]
     n_cells, n_tet = int(len(tv)), int(len(own_t))
     owner = (tile_of if plain else tile_of[rep]).astype(np.int32 if g.n_tiles < 2**31
                                                         else np.int64)
