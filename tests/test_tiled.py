@@ -8,6 +8,7 @@ raw coordinates for the interval test.
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -203,6 +204,90 @@ def test_intervals_bitwise(client):
     assert got == ref
 
 
+@pytest.mark.parametrize("seed", [5, 6])
+def test_stored_tables_are_the_owned_ones_up_to_alpha_max(client, seed):
+    """What a tile stores, over all tiles: the cells owned (lowest vertex in the core) with
+    radius <= alpha_max, once each, radii bit for bit; the edges with a core vertex and entry
+    value <= alpha_max, intervals bit for bit; nothing else (no cell table for point
+    location, no part files: both gone once the tile is built)."""
+    from alphashape3d_plugins import _kernel
+
+    pts = random_cloud(3000, seed=seed)
+    am = 0.075
+    t = _kernel.spectrum(pts)
+    keep_t = t["tetra_rho"] <= am
+    ref_t = dict(zip(map(tuple, np.sort(t["tetra_vertices"][keep_t], axis=1).tolist()),
+                     t["tetra_rho"][keep_t].tolist(), strict=True))
+    elow = np.where(t["edge_attached"], t["edge_mu"], t["edge_rho"])
+    etop = np.where(t["edge_on_hull"] | (t["edge_Mu"] > am), np.inf, t["edge_Mu"])
+    keep_e = elow <= am
+    ref_e = dict(zip(map(tuple, t["edge_vertices"][keep_e].tolist()), zip(
+        elow[keep_e].tolist(), np.where(t["edge_mu"] > am, np.inf, t["edge_mu"])[keep_e].tolist(),
+        etop[keep_e].tolist(), t["edge_attached"][keep_e].tolist(), strict=True), strict=True))
+    got_t: dict = {}
+    got_e: dict = {}
+    with TiledAlphaSpectrum(pts, am, tiles=(2, 3, 2), client=client) as ts:
+        assert not (ts.workdir / "part").exists() or not any((ts.workdir / "part").iterdir())
+        for k in range(ts.n_tiles):
+            d = worker.tile_dir(ts.workdir, k)
+            assert not (d / "tv.npy").exists()
+            ids, core, ct, crho, ev = (np.load(d / f"{n}.npy")
+                                       for n in ("ids", "core", "ct", "crho", "ev"))
+            assert core[ct.min(axis=1)].all()
+            for v, r in zip(np.sort(ids[ct], axis=1).tolist(), crho.tolist(), strict=True):
+                assert tuple(v) not in got_t
+                got_t[tuple(v)] = r
+            assert core[ev].any(axis=1).all()
+            att, lo, mu, big = worker.intervals(d, "e")
+            for v, *iv in zip(ids[ev].tolist(), lo.tolist(), mu.tolist(), big.tolist(),
+                              att.tolist(), strict=True):
+                assert got_e.get(tuple(v), tuple(iv)) == tuple(iv)  # a halo edge: the same
+                got_e[tuple(v)] = tuple(iv)
+        # contains() triangulates a tile again (all its cells), then keeps them
+        s = ts.at(am)
+        q = np.random.default_rng(seed).random((300, 3))
+        np.testing.assert_array_equal(s.contains(q), AlphaSpectrum(pts, backend="cgal").at(
+            am).contains(q))
+        assert all((worker.tile_dir(ts.workdir, k) / "tv.npy").exists()
+                   for k in np.unique(ts.grid.core_tile(q)))
+        np.testing.assert_array_equal(s.contains(q), ts.at(am).contains(q))
+    assert got_t == ref_t
+    assert got_e == ref_e
+
+
+def test_at_alpha_max_and_just_below(client):
+    """alpha_max the double just above a cell's radius r: at alpha_max the cell (and every
+    simplex entering at r) is in the shape, at the double just below (r itself) it is not;
+    values equal to r are at most alpha_max, so the tiles store them."""
+    pts = random_cloud(2500, seed=21)
+    spec = AlphaSpectrum(pts, backend="cgal")
+    from alphashape3d_plugins import _kernel
+
+    rho = np.sort(_kernel.spectrum(pts)["tetra_rho"])
+    am = float(np.nextafter(rho[np.searchsorted(rho, 0.07)], np.inf))
+    with TiledAlphaSpectrum(pts, am, tiles=(2, 2, 1), client=client) as ts:
+        for a in (am, float(np.nextafter(am, 0.0))):
+            assert_same(ts.at(a), spec.at(a), pts, np.random.default_rng(4))
+
+
+def test_build_retry_and_workdir_reuse(client, tmp_path):
+    """A tile built once (part files gone) is not built again: a retry returns its summary;
+    a second spectrum in the same work directory starts afresh (the first one's tiles and
+    shapes are not reused)."""
+    a, b = random_cloud(1500, seed=31), random_cloud(1800, seed=32)
+    with TiledAlphaSpectrum(a, 0.09, tiles=(2, 1, 1), client=client, workdir=tmp_path) as ts:
+        grid = ts.grid.to_dict()
+        before = dict(ts.tile_summaries)
+        assert not any((tmp_path / "part").iterdir())
+        again = worker.build_tile(str(tmp_path), 1, grid, 0.09)
+        assert again == json.loads(json.dumps(before[1]))
+        assert_same(ts.at(0.09), AlphaSpectrum(a, backend="cgal").at(0.09), a,
+                    np.random.default_rng(5))
+    with TiledAlphaSpectrum(b, 0.09, tiles=(2, 1, 1), client=client, workdir=tmp_path) as ts:
+        assert_same(ts.at(0.09), AlphaSpectrum(b, backend="cgal").at(0.09), b,
+                    np.random.default_rng(5))
+
+
 # ---------------------------------------------------------------------------------- sources
 def _write_las(laspy, pts, paths):
     """``pts`` split over LAS/LAZ ``paths`` (0.1 mm scale); returns the points as decoded."""
@@ -226,6 +311,38 @@ def test_las_and_laz(client, tmp_path):
     with TiledAlphaSpectrum(paths, 0.15, tiles=(2, 2, 1), client=client) as ts:
         assert ts.n_points == len(decoded)
         assert_same(ts.at(0.1), spec.at(0.1), decoded, np.random.default_rng(1))
+
+
+@pytest.mark.parametrize("header", ["loose", "too_small"])
+def test_las_header_box(client, tmp_path, caplog, header):
+    """LAS/LAZ files are decoded once: the grid is laid over the headers' box and the
+    binning pass checks it. A loose box (larger than the points) is kept; one that misses
+    points is caught and the points binned again on their own box. Either way the bounds
+    are the points' and the shape is the monolithic one."""
+    import struct
+
+    laspy = pytest.importorskip("laspy")
+    pts = clustered_cloud(6)
+    paths = [tmp_path / "a.las", tmp_path / "b.laz"]
+    decoded = _write_las(laspy, pts, paths)
+    for path in paths:  # the public header's Max X, Min X, ..., Min Z (LAS 1.2, offset 179)
+        with open(path, "r+b") as fh:
+            fh.seek(179)
+            mx, mn, my, mny, mz, mnz = struct.unpack("<6d", fh.read(48))
+            if header == "loose":
+                vals = (mx + 1.0, mn - 2.0, my + 0.5, mny - 0.25, mz + 3.0, mnz - 1.0)
+            else:
+                vals = (0.5 * (mx + mn), mn, my, mny, mz, mnz)
+            fh.seek(179)
+            fh.write(struct.pack("<6d", *vals))
+    spec = AlphaSpectrum(decoded, backend="cgal")
+    with caplog.at_level("WARNING", logger="alphashape3d_plugins.tiled"):
+        with TiledAlphaSpectrum(paths, 0.15, tiles=(2, 2, 1), client=client) as ts:
+            np.testing.assert_array_equal(ts.bounds[0], decoded.min(axis=0))
+            np.testing.assert_array_equal(ts.bounds[1], decoded.max(axis=0))
+            assert ts.tile_points.sum() >= len(decoded)
+            assert_same(ts.at(0.12), spec.at(0.12), decoded, np.random.default_rng(6))
+    assert ("binning again" in caplog.text) == (header == "too_small")
 
 
 def test_memmap_and_dask_array(client, tmp_path):
@@ -372,6 +489,7 @@ def test_write_ply_streamed(client, tmp_path, monkeypatch, range_points):
     with TiledAlphaSpectrum(pts, 0.15, tiles=(2, 2, 2), client=client) as ts:
         s = ts.at(0.12)
         path = s.write_ply(tmp_path / "shape.ply")
+        assert not list(ts.workdir.glob("ply-*"))  # its pieces are removed
         m = s.mesh(manifold=False)
     vert, faces = _read_ply(path)
     assert len(faces) == m.n_faces and len(vert) == m.n_vertices

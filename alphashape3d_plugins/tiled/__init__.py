@@ -261,7 +261,8 @@ class TiledAlphaSpectrum:
     def _build(self, tiles: tuple[int, int, int] | None, tile_points: int | None) -> None:
         # A source the workers can read by path (a .npy file, LAS/LAZ files) is read by
         # them, a piece each, for the bounds and for the binning; one in the client's memory
-        # is streamed by the client.
+        # is streamed by the client. LAS/LAZ files are decoded once: the grid is laid over
+        # the box of their headers, and the binning pass checks it against the points.
         pieces = self.source.pieces()
         # a work directory used before: its tiles and shapes are not this run's (part files
         # are appended to, and a build that finds its tile done keeps it)
@@ -269,20 +270,54 @@ class TiledAlphaSpectrum:
             shutil.rmtree(self.workdir / sub, ignore_errors=True)
         for old in [*self.workdir.glob("at-*"), *self.workdir.glob("ply-*")]:
             shutil.rmtree(old, ignore_errors=True)
+        box = self.source.box if pieces is not None else None
         if pieces is None:
             lo, hi = bounds(self.source)
+        elif box is not None:
+            lo, hi = box
         else:
             got = self._run.map("bounds", piece_bounds,
                                 list(range(len(pieces))), per_tile={
                                     i: (p,) for i, p in enumerate(pieces)})
             lo = np.min([got[i][0] for i in got], axis=0) if got else np.full(3, np.inf)
             hi = np.max([got[i][1] for i in got], axis=0) if got else np.full(3, -np.inf)
-        self.bounds = (lo, hi)
-        halo = halo_width(self.alpha_max, lo, hi)
         if tiles is None and tile_points is None:
             tile_points = tile_points_for_memory(self._run.memory_limit())
+        self._lay_grid(lo, hi, tiles, tile_points)
+        true_lo, true_hi = self._partition(pieces, lo, hi)
+        if box is not None and not ((true_lo >= lo).all() and (true_hi <= hi).all()):
+            log.warning("the LAS/LAZ headers' box [%s, %s] does not hold every point ([%s, "
+                        "%s]): binning again on the points' own box", lo, hi, true_lo,
+                        true_hi)
+            shutil.rmtree(self.workdir / "part", ignore_errors=True)
+            self._lay_grid(true_lo, true_hi, tiles, tile_points)
+            self._partition(pieces, true_lo, true_hi)
+        self.bounds = (true_lo, true_hi)
+        self.halo_overhead = float(self.tile_points.sum() / max(self.n_points, 1) - 1.0)
+        edges = [float(p[1] - p[0]) for p in self.grid.planes if len(p) > 1 and p[1] > p[0]]
+        if self.grid.n_tiles > 1 and self.halo_overhead > HALO_WARN:
+            warnings.warn(
+                f"alpha_max = {self.alpha_max:g} is not small against the tiles "
+                f"(tile edge {min(edges):.3g}, halo {self.grid.halo:.3g}): halos hold "
+                f"{self.halo_overhead:.1f} points per core point. Use fewer, larger tiles, "
+                "or AlphaSpectrum(points, backend='cgal') if the cloud fits in memory",
+                RuntimeWarning, stacklevel=3)
+        gd = self.grid.to_dict()
+        tiles_all = list(range(self.grid.n_tiles))
+        self.tile_summaries = self._run.map("build", worker.build_tile, tiles_all,
+                                            str(self.workdir), gd, self.alpha_max)
+
+    def _lay_grid(self, lo: NDArray[np.float64], hi: NDArray[np.float64],
+                  tiles: tuple[int, int, int] | None, tile_points: int | None) -> None:
+        halo = halo_width(self.alpha_max, lo, hi)
         self.grid = choose_grid(lo, hi, self.n_points, halo, tiles=tiles,
                                 tile_points=tile_points, n_workers=self._run._n_workers())
+
+    def _partition(self, pieces: list[Any] | None, lo: NDArray[np.float64],
+                   hi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Bin the source into the tiles' part files (``self.tile_points``: points per tile,
+        halo included); returns the points' bounding box (pieces: as the workers found it;
+        the client's stream: ``lo, hi``, its bounds pass)."""
         total = self.n_points
 
         def report(done: int) -> None:
@@ -291,29 +326,18 @@ class TiledAlphaSpectrum:
 
         if pieces is None:
             self.tile_points = partition(self.source, self.grid, self.workdir, report)
-        else:
-            (self.workdir / "part").mkdir(parents=True, exist_ok=True)
-            got = self._run.map("partition", partition_piece,
-                                list(range(len(pieces))), self.grid.to_dict(),
-                                str(self.workdir), per_tile={
-                                    i: (p,) for i, p in enumerate(pieces)})
-            self.tile_points = np.zeros(self.grid.n_tiles, dtype=np.int64)
-            for per in got.values():
-                for tile, c in per.items():
-                    self.tile_points[tile] += c
-        self.halo_overhead = float(self.tile_points.sum() / max(self.n_points, 1) - 1.0)
-        edges = [float(p[1] - p[0]) for p in self.grid.planes if len(p) > 1 and p[1] > p[0]]
-        if self.grid.n_tiles > 1 and self.halo_overhead > HALO_WARN:
-            warnings.warn(
-                f"alpha_max = {self.alpha_max:g} is not small against the tiles "
-                f"(tile edge {min(edges):.3g}, halo {halo:.3g}): halos hold "
-                f"{self.halo_overhead:.1f} points per core point. Use fewer, larger tiles, "
-                "or AlphaSpectrum(points, backend='cgal') if the cloud fits in memory",
-                RuntimeWarning, stacklevel=3)
-        gd = self.grid.to_dict()
-        tiles_all = list(range(self.grid.n_tiles))
-        self.tile_summaries = self._run.map("build", worker.build_tile, tiles_all,
-                                            str(self.workdir), gd, self.alpha_max)
+            return lo, hi
+        (self.workdir / "part").mkdir(parents=True, exist_ok=True)
+        got = self._run.map("partition", partition_piece, list(range(len(pieces))),
+                            self.grid.to_dict(), str(self.workdir),
+                            per_tile={i: (p,) for i, p in enumerate(pieces)})
+        self.tile_points = np.zeros(self.grid.n_tiles, dtype=np.int64)
+        for per, _, _ in got.values():
+            for tile, c in per.items():
+                self.tile_points[tile] += c
+        lo = np.min([g[1] for g in got.values()], axis=0) if got else np.full(3, np.inf)
+        hi = np.max([g[2] for g in got.values()], axis=0) if got else np.full(3, -np.inf)
+        return lo, hi
 
     # ------------------------------------------------------------------ basic facts
     def __repr__(self) -> str:

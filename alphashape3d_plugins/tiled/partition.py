@@ -107,10 +107,12 @@ class Source:
     input order; ``n`` is the number of points."""
 
     def __init__(self, kind: str, obj: Any, n: int, description: str,
-                 path: Path | None = None, counts: list[int] | None = None) -> None:
+                 path: Path | None = None, counts: list[int] | None = None,
+                 box: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None) -> None:
         self.kind, self.obj, self.n, self.description = kind, obj, n, description
         self.path = path  # a memory-mapped .npy: its file (the workers open it themselves)
         self.counts = counts  # LAS/LAZ: points per file
+        self.box = box  # LAS/LAZ: the box of the headers' mins and maxs (not yet checked)
 
     def pieces(self, size: int | None = None) -> list[Piece] | None:
         """The source cut into ranges of rows that a worker can read by itself (a .npy file
@@ -212,12 +214,19 @@ def open_source(source: Any) -> Source:
                              f"got {bad[:3]}")
         import laspy
 
-        counts = []
+        counts, mins, maxs = [], [], []
         for p in paths:
             with laspy.open(p) as reader:
                 counts.append(int(reader.header.point_count))
+                if counts[-1]:
+                    mins.append(np.asarray(reader.header.mins, dtype=np.float64))
+                    maxs.append(np.asarray(reader.header.maxs, dtype=np.float64))
+        box = (np.min(mins, axis=0), np.max(maxs, axis=0)) if mins else None
+        if box is not None and not (np.isfinite(box[0]).all() and np.isfinite(box[1]).all()
+                                    and (box[0] <= box[1]).all()):
+            box = None  # a header without a usable box: the points' bounds are read
         return Source("las", [p.resolve() for p in paths], sum(counts),
-                      f"{len(paths)} LAS/LAZ file(s)", counts=counts)
+                      f"{len(paths)} LAS/LAZ file(s)", counts=counts, box=box)
     if type(source).__module__.split(".")[0] == "dask":
         if source.ndim != 2 or source.shape[1] != 3:
             raise ValueError(f"points must have shape (n, 3), got {source.shape}")
@@ -399,11 +408,15 @@ def bin_block(block: NDArray[np.float64], first: int, grid: TileGrid, workdir: P
 
 
 def partition_piece(grid: dict[str, Any], number: int, workdir: str, piece: Piece
-                    ) -> dict[int, int]:
+                    ) -> tuple[dict[int, int], NDArray[np.float64], NDArray[np.float64]]:
     """A worker's share of the partition pass: piece ``number`` of the source binned into
-    the tiles' raw files of that piece; returns points per tile touched."""
-    return bin_block(read_piece(piece), piece.first, TileGrid.from_dict(grid), Path(workdir),
-                     number)
+    the tiles' raw files of that piece; returns (points per tile touched, min and max of the
+    piece's points per axis, inf and -inf when it has none)."""
+    block = read_piece(piece)
+    lo, hi = (block.min(axis=0), block.max(axis=0)) if len(block) else (
+        np.full(3, np.inf), np.full(3, -np.inf))
+    return bin_block(block, piece.first, TileGrid.from_dict(grid), Path(workdir),
+                     number), lo, hi
 
 
 def partition(src: Source, grid: TileGrid, workdir: Path,

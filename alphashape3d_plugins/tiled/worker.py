@@ -322,7 +322,8 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     clock("vertices")
     summary = {"tile": k, "points": int(len(pts)), "core_points": int(len(inp)),
                "unique": int(m), "core_unique": int(ucore.sum()),
-               "cells": n_cells, "tetrahedra": n_tet, "triangles": n_tri_owned, "edges": n_edge_owned,
+               "cells": n_cells, "tetrahedra": n_tet, "triangles": n_tri_owned,
+               "edges": n_edge_owned,
                "seconds": clock.total, "stage_seconds": clock.stages,
                "peak_rss_mb": _peak_mb(), "worker_pid": os.getpid(), "alpha_max": alpha_max,
                "bytes": int(sum(f.stat().st_size for f in d.iterdir()))}
@@ -471,9 +472,9 @@ def simplices_tile(workdir: str, k: int, alpha: float, tag: str) -> int:
     ids, core, crho, ct, fv, ev = _load(d, "ids", "core", "crho", "ct", "fv", "ev")
     tstate = classify_tetrahedra(crho, alpha)
     tin = tstate != EXTERIOR
-    fstate = classify_faces(*_hull_first(intervals(d, "f")), alpha)
+    fstate = _classify(intervals(d, "f"), alpha)
     own_f = np.flatnonzero(fstate != EXTERIOR)
-    estate = classify_faces(*_hull_first(intervals(d, "e")), alpha)
+    estate = _classify(intervals(d, "e"), alpha)
     own_e = np.flatnonzero(core[ev[:, 0]] & (estate != EXTERIOR))
     vmu, vMu = _vertex_mu(d)
     vstate = classify_vertices(np.isinf(vMu), vmu, vMu, alpha)
@@ -484,10 +485,11 @@ def simplices_tile(workdir: str, k: int, alpha: float, tag: str) -> int:
     return int(np.count_nonzero(tin))
 
 
-def _hull_first(iv: tuple[NDArray, ...]) -> tuple[NDArray, ...]:
-    """(on_hull, attached, low, mu, Mu) for :func:`classify_faces` from :func:`intervals`."""
+def _classify(iv: tuple[NDArray[np.bool_], NDArray[np.float64], NDArray[np.float64],
+                         NDArray[np.float64]], alpha: float) -> NDArray[np.uint8]:
+    """:func:`classify_faces` of the (attached, low, mu, Mu) that :func:`intervals` reads."""
     att, low, mu, big = iv
-    return np.isinf(big), att, low, mu, big
+    return classify_faces(np.isinf(big), att, low, mu, big, alpha)
 
 
 def lookup_roots(workdir: str, k: int, tag: str, gids: NDArray[np.int64]) -> NDArray[np.int64]:
