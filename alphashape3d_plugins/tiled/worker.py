@@ -413,7 +413,7 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     np.minimum.at(r_first, ri, inp_ids[proot >= 0])
     r_vol = np.bincount(np.searchsorted(roots, cvol_root), weights=vol,
                         minlength=len(roots)) if len(roots) else np.zeros(0)
-    n_mesh_vertices = int(len(np.unique(fv[reg])))
+    n_mesh_vertices = int(len(_used(fv[reg], m)))
     _save(out, inp_root=proot, roots=roots, r_count=r_count, r_first=r_first, r_vol=r_vol,
           reg=reg.astype(np.int32 if len(fv) < 2**31 else np.int64), turn=turn,
           core_root=vroot[core])
@@ -436,6 +436,25 @@ def _local_faces(d: Path, out: Path) -> tuple[NDArray, NDArray[np.int64]]:
     return faces, reg
 
 
+def _used(faces: NDArray, m: int) -> NDArray[np.int64]:
+    """The rows (of ``m``) that ``faces`` use, once each, ascending (a mask: no sort)."""
+    used = np.zeros(m, dtype=bool)
+    used[faces.ravel()] = True
+    return np.flatnonzero(used)
+
+
+def mesh_vertices(workdir: str | Path, tag: str, k: int
+                  ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """(global ids, coordinates) of the vertices tile ``k``'s regular faces use in shape
+    ``tag``, once each, by increasing id (a tile's points are in global order)."""
+    d = tile_dir(workdir, k)
+    faces, _ = _local_faces(d, shape_dir(workdir, tag, k))
+    ids, = _load(d, "ids")
+    pts, = _load(d, "pts", mmap=True)
+    vid = _used(faces, len(ids))
+    return ids[vid], np.asarray(pts[vid])
+
+
 def shape_array(workdir: str | Path, tag: str, k: int, name: str) -> NDArray:
     """One array of tile ``k``'s shape ``tag``, as the client gathers them: ``faces``
     (global ids, outward), ``face_low`` (their entry values), ``mesh_ids`` and ``mesh_pts``
@@ -450,14 +469,10 @@ def shape_array(workdir: str | Path, tag: str, k: int, name: str) -> NDArray:
         faces, reg = _local_faces(d, out)
         if name == "face_low":
             return intervals(d, "f")[1][reg]
-        ids, = _load(d, "ids")
         if name == "faces":
+            ids, = _load(d, "ids")
             return ids[faces]
-        vid = np.unique(faces)
-        if name == "mesh_ids":
-            return ids[vid]
-        pts, = _load(d, "pts", mmap=True)
-        return np.asarray(pts[vid])
+        return mesh_vertices(workdir, tag, k)[0 if name == "mesh_ids" else 1]
     return np.load(out / f"{name}.npy")
 
 
@@ -594,11 +609,9 @@ def ply_vertices_tile(workdir: str, k: int, tag: str, n_ranges: int, n_points: i
     """The mesh vertices tile ``k``'s faces use, once each and sorted by global id, as PLY
     vertex records in ``out_path`` (.npy); returns where each of ``n_ranges`` equal ranges
     of global ids starts in them (``n_ranges + 1`` rows)."""
-    ids = shape_array(workdir, tag, k, "mesh_ids")
-    pts = shape_array(workdir, tag, k, "mesh_pts")
-    uid, first = np.unique(ids, return_index=True)
+    uid, pts = mesh_vertices(workdir, tag, k)
     rec = np.empty(len(uid), dtype=PLY_VERTEX)
-    rec["x"], rec["y"], rec["z"] = pts[first].T
+    rec["x"], rec["y"], rec["z"] = pts.T
     rec["input_index"] = uid
     np.save(out_path, rec)
     edges = np.arange(n_ranges + 1, dtype=np.int64) * n_points // n_ranges
