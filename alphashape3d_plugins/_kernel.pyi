@@ -269,6 +269,13 @@ def min_per_node(n_nodes: int, cells: Annotated[NDArray[numpy.int64], dict(shape
 @overload
 def min_per_node(n_nodes: int, cells: Annotated[NDArray[numpy.int32], dict(shape=(None, None), order='C', device='cpu', writable=False)], values: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.float64]: ...
 
+def classify_faces(on_hull: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], Mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha: float) -> NDArray[numpy.uint8]:
+    """
+    States of triangles or edges at ``alpha`` (uint8, (m,)) in one pass: tables.py's
+    ``classify_faces`` (1-D C-contiguous columns; bool flags, float64 interval ends). Releases the
+    GIL.
+    """
+
 def argsort_weights(w: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], *, descending: bool = False) -> NDArray[numpy.int64]:
     """
     The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import tables
 from ._geometry import cross, dot
 from .tolerances import TOL
 from .util.arrays import pair_key
@@ -248,6 +249,20 @@ def min_per_node(n_nodes: int, cells: NDArray[np.integer], values: NDArray[np.fl
     for col in range(cells.shape[1]):
         np.minimum.at(out, cells[:, col], values)
     return out
+
+def classify_faces(on_hull: NDArray[np.bool_], attached: NDArray[np.bool_],
+                   rho: NDArray[np.float64], mu: NDArray[np.float64], Mu: NDArray[np.float64],
+                   alpha: float) -> NDArray[np.uint8]:
+    """:func:`tables.classify_faces` (the states of triangles or edges at ``alpha``), by the
+    kernel's one pass when it is built (the numpy rule takes four masked passes: 0.1-0.2 s of a
+    fresh shape's first measure or mesh at 1e6 points), else by numpy."""
+    k = _kernel_graph()
+    if k is not None and hasattr(k, "classify_faces"):
+        c = np.ascontiguousarray
+        return np.asarray(k.classify_faces(c(on_hull, dtype=np.bool_), c(attached, dtype=np.bool_),
+                                           c(rho, dtype=np.float64), c(mu, dtype=np.float64),
+                                           c(Mu, dtype=np.float64), float(alpha)))
+    return tables.classify_faces(on_hull, attached, rho, mu, Mu, alpha)
 
 def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
                ) -> NDArray[np.int64]:

@@ -13,7 +13,8 @@ from . import measures, query
 from ._validate import as_queries, check_alpha
 from .backends import Backend
 from .boundary import boundary_mesh
-from .tables import State, classify_faces, classify_tetrahedra, classify_vertices
+from .delaunay import classify_faces
+from .tables import State, classify_tetrahedra, classify_vertices
 
 if TYPE_CHECKING:
     from .mesh import TriangleMesh

@@ -281,6 +281,27 @@ def test_solid_forest_and_min_per_node_are_numpy(monkeypatch: pytest.MonkeyPatch
     assert delaunay.min_per_node(3, np.array([[0, 2]]), np.array([1.5]))[1] == np.inf
     assert tt.shape[1] == 2
 
+
+@given(data=st.data(), m=st.integers(0, 60))
+@settings(max_examples=100, deadline=None)
+def test_classify_faces_kernel_is_numpy(data: st.DataObject, m: int) -> None:
+    """The kernel's one-pass states = tables.classify_faces, alpha at and between the
+    interval ends (ties are where the strict and non-strict comparisons differ)."""
+    from alphashape3d_plugins import tables
+
+    ends = st.sampled_from([0.0, 0.5, 1.0, 1.5, 2.0, np.inf])
+    rho = np.array(data.draw(st.lists(ends, min_size=m, max_size=m)), dtype=float)
+    rho[~np.isfinite(rho)] = 2.0
+    mu = rho + np.array(data.draw(st.lists(ends, min_size=m, max_size=m)), dtype=float)
+    Mu = mu + np.array(data.draw(st.lists(ends, min_size=m, max_size=m)), dtype=float)
+    flags = st.lists(st.booleans(), min_size=m, max_size=m)
+    on_hull, attached = (np.array(data.draw(flags), dtype=bool) for _ in range(2))
+    for alpha in (0.25, 0.5, 1.0, 2.0, 3.5, 10.0):
+        want = tables.classify_faces(on_hull, attached, rho, mu, Mu, alpha)
+        got = delaunay.classify_faces(on_hull, attached, rho, mu, Mu, alpha)
+        assert got.dtype == np.uint8
+        np.testing.assert_array_equal(got, want)
+
 def test_edge_order_is_stable_argsort(monkeypatch: pytest.MonkeyPatch) -> None:
     rng = np.random.default_rng(13)
     faces = rng.integers(0, 60, (2000, 3))

@@ -444,6 +444,7 @@ ValueError
 
 // ---- graph.hpp: connected components (label_components) ------------------------------------
 // (kept in one block at the end of the file; see graph.hpp)
+#include "classify.hpp"
 #include "graph.hpp"
 
 namespace {
@@ -559,6 +560,21 @@ NpArray<double> min_per_node_py(std::int64_t n_nodes, CellsIn<I> cells, ColumnIn
                           out.data());
   }
   return to_numpy(out);
+}
+
+NpArray<std::uint8_t> classify_faces_py(FlagsIn on_hull, FlagsIn attached, ColumnIn rho,
+                                        ColumnIn mu, ColumnIn Mu, double alpha) {
+  const std::int64_t m = std::int64_t(rho.shape(0));
+  if (std::int64_t(on_hull.shape(0)) != m || std::int64_t(attached.shape(0)) != m ||
+      std::int64_t(mu.shape(0)) != m || std::int64_t(Mu.shape(0)) != m)
+    throw std::invalid_argument("on_hull, attached, rho, mu and Mu: different lengths");
+  Buf<std::uint8_t> state(std::size_t(m), 0);
+  {
+    nb::gil_scoped_release release;
+    as3d::classify_faces(on_hull.data(), attached.data(), rho.data(), mu.data(), Mu.data(), m,
+                         alpha, state.data());
+  }
+  return to_numpy(state);
 }
 
 template <class I>
@@ -718,6 +734,12 @@ ValueError
   m.def("min_per_node", &min_per_node_py<std::int64_t>, "n_nodes"_a, "cells"_a, "values"_a,
         doc_min);
   m.def("min_per_node", &min_per_node_py<std::int32_t>, "n_nodes"_a, "cells"_a, "values"_a);
+  m.def("classify_faces", &classify_faces_py, "on_hull"_a, "attached"_a, "rho"_a, "mu"_a,
+        "Mu"_a, "alpha"_a,
+        R"doc(States of triangles or edges at ``alpha`` (uint8, (m,)) in one pass: tables.py's
+``classify_faces`` (1-D C-contiguous columns; bool flags, float64 interval ends). Releases the
+GIL.
+)doc");
   m.def("argsort_weights", &argsort_weights_py, "w"_a, nb::kw_only(), "descending"_a = false,
         R"doc(The stable argsort of the float64 weights ``w`` (1-D, C-contiguous), ascending, or
 descending when ``descending=True``: exactly numpy's ``argsort(w, kind="stable")`` (or of
