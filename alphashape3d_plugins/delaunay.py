@@ -24,7 +24,8 @@ from .tolerances import TOL
 from .util.arrays import pair_key
 
 __all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE",
-           "label_components", "kruskal_forest", "edge_order"]
+           "label_components", "label_complex", "kruskal_forest", "weighted_forest",
+           "solid_forest", "min_per_node", "classify_faces", "edge_order", "argsort_weights"]
 
 #: |det| below this times the product of the three edge lengths at vertex 0 means "flat".
 FLAT_TOL = TOL.flat
@@ -111,6 +112,12 @@ def _kernel_graph() -> Any:
     return mod if hasattr(mod, "label_components") else None
 
 
+def _kernel_fn(name: str) -> Any:
+    """The kernel's function ``name``, or None when the kernel is not built or predates it
+    (every wrapper below then takes its numpy / scipy path)."""
+    return getattr(_kernel_graph(), name, None)
+
+
 def _links(a: NDArray[np.integer], b: NDArray[np.integer]
            ) -> tuple[NDArray[np.integer], NDArray[np.integer]]:
     """Link ends as the kernel's graph functions take them: both int32 (kept as they are,
@@ -174,15 +181,16 @@ def label_complex(n_nodes: int, ends: NDArray[np.integer], rho: NDArray[np.float
     kernel in one pass over the tables (no mask, no masked copies of the links); None when the
     kernel is not built (or predates ``label_complex``): the caller then masks the links and
     calls :func:`label_components`."""
-    k = _kernel_graph()
-    if k is None or not hasattr(k, "label_complex") or not 0 < n_nodes < 2**31 - 1:
+    f = _kernel_fn("label_complex")
+    if f is None or not 0 < n_nodes < 2**31 - 1:
         return None
-    count, lab, _ = k.label_complex(int(n_nodes), _index_table(ends),
-                                    np.ascontiguousarray(rho, dtype=np.float64),
-                                    np.ascontiguousarray(mu, dtype=np.float64),
-                                    np.ascontiguousarray(attached, dtype=np.bool_),
-                                    float(alpha), complement=complement)
+    count, lab, _ = f(int(n_nodes), _index_table(ends),
+                      np.ascontiguousarray(rho, dtype=np.float64),
+                      np.ascontiguousarray(mu, dtype=np.float64),
+                      np.ascontiguousarray(attached, dtype=np.bool_), float(alpha),
+                      complement=complement)
     return int(count), lab
+
 
 def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
                    order: NDArray[np.int64]) -> NDArray[np.bool_] | None:
@@ -190,11 +198,10 @@ def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
     the sequence ``order`` (an argsort by weight), True for those that join two components;
     None when the kernel is not built (or predates ``spanning_forest``): the caller then uses
     scipy's ``minimum_spanning_tree``."""
-    k = _kernel_graph()
-    if k is None or not hasattr(k, "spanning_forest") or n_nodes >= 2**31 - 1:
+    f = _kernel_fn("spanning_forest")
+    if f is None or n_nodes >= 2**31 - 1:
         return None
-    return np.asarray(k.spanning_forest(int(n_nodes), *_links(a, b),
-                                        np.ascontiguousarray(order, dtype=np.int64)))
+    return np.asarray(f(int(n_nodes), *_links(a, b), np.ascontiguousarray(order, dtype=np.int64)))
 
 
 def weighted_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float64], *,
@@ -206,13 +213,13 @@ def weighted_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float
     ``np.argsort(w (or -w), kind="stable")``. Returns ``(weights, a, b)`` of the forest's links
     in the order taken, or None when the kernel is not built (or predates ``weighted_forest``):
     the caller then uses :func:`argsort_weights` and :func:`kruskal_forest`, or scipy."""
-    k = _kernel_graph()
-    if k is None or not hasattr(k, "weighted_forest") or not 0 < n_nodes < 2**31 - 1:
+    f = _kernel_fn("weighted_forest")
+    if f is None or not 0 < n_nodes < 2**31 - 1:
         return None
-    fw, fa, fb = k.weighted_forest(int(n_nodes), _index_table(ends),
-                                   np.ascontiguousarray(w, dtype=np.float64),
-                                   descending=descending)
+    fw, fa, fb = f(int(n_nodes), _index_table(ends), np.ascontiguousarray(w, dtype=np.float64),
+                   descending=descending)
     return fw, fa, fb
+
 
 def _index_table(t: NDArray[np.integer]) -> NDArray[np.integer]:
     """An index table as the kernel takes it: int32 or int64, C-contiguous (no copy when it
@@ -229,11 +236,11 @@ def solid_forest(n_cells: int, tt: NDArray[np.integer], rho: NDArray[np.float64]
     then Kruskal on the rest. ``(components after the contraction, the forest's weights
     ascending)`` by the kernel in one pass over the table, or None without it (the caller then
     masks, contracts and sorts in numpy)."""
-    k = _kernel_graph()
-    if k is None or not hasattr(k, "solid_forest") or not 0 < n_cells < 2**31 - 1:
+    f = _kernel_fn("solid_forest")
+    if f is None or not 0 < n_cells < 2**31 - 1:
         return None
-    count, weights = k.solid_forest(int(n_cells), _index_table(tt),
-                                    np.ascontiguousarray(rho, dtype=np.float64), float(floor))
+    count, weights = f(int(n_cells), _index_table(tt), np.ascontiguousarray(rho, dtype=np.float64),
+                       float(floor))
     return int(count), weights
 
 
@@ -241,14 +248,15 @@ def min_per_node(n_nodes: int, cells: NDArray[np.integer], values: NDArray[np.fl
                  ) -> NDArray[np.float64]:
     """Per node, the smallest ``values[r]`` over the rows ``cells[r, :]`` that hold it (inf for
     a node in no row): the kernel's one pass, else ``np.minimum.at`` per column."""
-    k = _kernel_graph()
-    if k is not None and hasattr(k, "min_per_node"):
-        return np.asarray(k.min_per_node(int(n_nodes), _index_table(cells),
-                                         np.ascontiguousarray(values, dtype=np.float64)))
+    f = _kernel_fn("min_per_node")
+    if f is not None:
+        return np.asarray(f(int(n_nodes), _index_table(cells),
+                            np.ascontiguousarray(values, dtype=np.float64)))
     out = np.full(n_nodes, np.inf)
     for col in range(cells.shape[1]):
         np.minimum.at(out, cells[:, col], values)
     return out
+
 
 def classify_faces(on_hull: NDArray[np.bool_], attached: NDArray[np.bool_],
                    rho: NDArray[np.float64], mu: NDArray[np.float64], Mu: NDArray[np.float64],
@@ -256,13 +264,14 @@ def classify_faces(on_hull: NDArray[np.bool_], attached: NDArray[np.bool_],
     """:func:`tables.classify_faces` (the states of triangles or edges at ``alpha``), by the
     kernel's one pass when it is built (the numpy rule takes four masked passes: 0.1-0.2 s of a
     fresh shape's first measure or mesh at 1e6 points), else by numpy."""
-    k = _kernel_graph()
-    if k is not None and hasattr(k, "classify_faces"):
+    f = _kernel_fn("classify_faces")
+    if f is not None:
         c = np.ascontiguousarray
-        return np.asarray(k.classify_faces(c(on_hull, dtype=np.bool_), c(attached, dtype=np.bool_),
-                                           c(rho, dtype=np.float64), c(mu, dtype=np.float64),
-                                           c(Mu, dtype=np.float64), float(alpha)))
+        return np.asarray(f(c(on_hull, dtype=np.bool_), c(attached, dtype=np.bool_),
+                            c(rho, dtype=np.float64), c(mu, dtype=np.float64),
+                            c(Mu, dtype=np.float64), float(alpha)))
     return tables.classify_faces(on_hull, attached, rho, mu, Mu, alpha)
+
 
 def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
                ) -> NDArray[np.int64]:
@@ -270,12 +279,11 @@ def edge_order(src: NDArray[np.int64], dst: NDArray[np.int64], n_vertices: int
     ``np.argsort(min(src, dst) * n_vertices + max(src, dst), kind="stable")``, by the
     kernel's counting sort when it is built (1.2x faster than numpy's timsort on the 7.5e6
     half-edges of a 1e6-point shape, measured on the loaded machine), else by that argsort."""
-    k = _kernel_graph()
-    if k is not None and hasattr(k, "edge_order") and len(src):
+    f = _kernel_fn("edge_order")
+    if f is not None and len(src):
         try:
-            return np.asarray(k.edge_order(int(n_vertices),
-                                           np.ascontiguousarray(src, dtype=np.int64),
-                                           np.ascontiguousarray(dst, dtype=np.int64)))
+            return np.asarray(f(int(n_vertices), np.ascontiguousarray(src, dtype=np.int64),
+                                np.ascontiguousarray(dst, dtype=np.int64)))
         except ValueError:
             pass  # a vertex id beyond n_vertices: numpy's keys, as before
     key = pair_key(np.minimum(src, dst), np.maximum(src, dst), max(n_vertices, 1))
@@ -286,9 +294,9 @@ def argsort_weights(w: NDArray[np.float64], *, descending: bool = False) -> NDAr
     """The stable argsort of float weights: ``np.argsort(w, kind="stable")``, or of ``-w`` when
     ``descending``, bit for bit (-0.0 equal to 0.0, NaNs last in input order), by the kernel's
     radix sort (on TBB threads) when it is built, else by numpy."""
-    k = _kernel_graph()
+    f = _kernel_fn("argsort_weights")
     w = np.ascontiguousarray(w, dtype=np.float64)
-    if k is not None and hasattr(k, "argsort_weights"):
-        return np.asarray(k.argsort_weights(w, descending=descending))
+    if f is not None:
+        return np.asarray(f(w, descending=descending))
     return np.argsort(-w if descending else w, kind="stable")
 
