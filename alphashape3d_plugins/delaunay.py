@@ -212,7 +212,7 @@ def weighted_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float
     kernel: the links sorted with their ends by a radix sort, taken in the order of
     ``np.argsort(w (or -w), kind="stable")``. Returns ``(weights, a, b)`` of the forest's links
     in the order taken, or None when the kernel is not built (or predates ``weighted_forest``):
-    the caller then uses :func:`argsort_weights` and :func:`kruskal_forest`, or scipy."""
+    the caller then uses scipy's ``minimum_spanning_tree``."""
     f = _kernel_fn("weighted_forest")
     if f is None or not 0 < n_nodes < 2**31 - 1:
         return None

@@ -43,7 +43,6 @@ from ._geometry import cross
 from .backends import is_exact
 from .delaunay import (
     argsort_weights,
-    kruskal_forest,
     label_complex,
     label_components,
     min_per_node,
@@ -195,28 +194,28 @@ def _connected(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer]
     return count, labels
 
 
-def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
-                     w: NDArray[np.float64], *, descending: bool = False
+def _spanning_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float64], *,
+                     descending: bool = False
                      ) -> tuple[NDArray[np.float64], NDArray[np.integer], NDArray[np.integer]]:
-    """A minimum (or maximum) spanning forest (Kruskal): its links ``(w, a, b)`` sorted by
-    ascending weight.
+    """A minimum (or maximum) spanning forest (Kruskal) of the links ``ends[i, 0] --
+    ends[i, 1]``: its links ``(w, a, b)`` sorted by ascending weight.
 
-    Every minimum spanning forest has the same sorted weights, so ties need no rule. The
-    caller passes no repeated node pair (sparse matrices would add their weights).
+    Every minimum spanning forest has the same sorted weights, so ties need no rule. Without
+    the kernel the caller passes no repeated node pair (sparse matrices would add their
+    weights).
     """
-    if len(a) == 0:
-        return np.empty(0), a[:0], b[:0]
+    if len(ends) == 0:
+        return np.empty(0), ends[:0, 0], ends[:0, 1]
+    got = weighted_forest(n_nodes, ends, w, descending=descending)
+    if got is not None:
+        # The kernel's Kruskal (the links sorted with their ends, one union-find pass): the
+        # links it took, in the order it took them, are already sorted by weight.
+        fw, fa, fb = got
+        return (fw[::-1], fa[::-1], fb[::-1]) if descending else (fw, fa, fb)
+    a, b = ends[:, 0], ends[:, 1]
     sign = -1.0 if descending else 1.0
     idx = _index_dtype(n_nodes)
     ranked = argsort_weights(w, descending=descending)
-    keep = kruskal_forest(n_nodes, a, b, ranked)
-    if keep is not None:
-        # The kernel's Kruskal (one union-find pass in weight order, no matrix): the links it
-        # took, in the order it took them, are already sorted by weight.
-        sel = ranked[keep[ranked]]
-        if descending:
-            sel = sel[::-1]
-        return w[sel], a[sel].astype(idx), b[sel].astype(idx)
     sparse, csgraph = _sparse()  # without the kernel: scipy's minimum_spanning_tree
     exact = bool(np.isfinite(w).all() and (w > 0).all())
     if exact:
@@ -232,10 +231,10 @@ def _spanning_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
     return picked[order], tree.row[order].astype(idx), tree.col[order].astype(idx)
 
 
-def _forest_weights(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
-                    w: NDArray[np.float64], *, descending: bool = False) -> NDArray[np.float64]:
+def _forest_weights(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float64], *,
+                    descending: bool = False) -> NDArray[np.float64]:
     """Weights of a minimum (or maximum) spanning forest, sorted ascending."""
-    return _spanning_forest(n_nodes, a, b, w, descending=descending)[0]
+    return _spanning_forest(n_nodes, ends, w, descending=descending)[0]
 
 
 def _best_per_node(nodes: NDArray[np.int64], w: NDArray[np.float64], *, largest: bool
@@ -466,11 +465,7 @@ def _vertex_forest(spec: AlphaSpectrum
     """A minimum spanning forest of the 1-skeleton by entry alpha, links sorted: the alphas at
     which two components of the complex merge, and which unique points each link joins."""
     def make() -> tuple[NDArray[np.float64], NDArray[np.integer], NDArray[np.integer]]:
-        ue = _unique_edges(spec)
-        got = weighted_forest(_n_unique(spec), ue, spec.edges.low)
-        if got is not None:  # the kernel: links sorted with their ends, no gathers after
-            return got
-        return _spanning_forest(_n_unique(spec), ue[:, 0], ue[:, 1], spec.edges.low)
+        return _spanning_forest(_n_unique(spec), _unique_edges(spec), spec.edges.low)
     return _cache(spec, "msf_vertex", make)
 
 
@@ -518,7 +513,8 @@ def _msf_complement(spec: AlphaSpectrum) -> NDArray[np.float64]:
         hull_cell, hull_low = _best_per_node(tt[~inner, 0], low[~inner], largest=True)
         a = np.r_[tt[inner, 0], hull_cell]
         b = np.r_[tt[inner, 1], np.full(len(hull_cell), n_tet, dtype=tt.dtype)]
-        return _forest_weights(n_tet + 1, a, b, np.r_[low[inner], hull_low], descending=True)
+        return _forest_weights(n_tet + 1, np.column_stack((a, b)), np.r_[low[inner], hull_low],
+                               descending=True)
     return _cache(spec, "msf_complement", make)
 
 
@@ -592,7 +588,7 @@ def _solid_above(spec: AlphaSpectrum, floor: float
     lo, hi, wl = lo[order], hi[order], wl[order]
     first = np.ones(len(lo), dtype=bool)
     first[1:] = (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])
-    forest = _forest_weights(count, lo[first], hi[first], wl[first])
+    forest = _forest_weights(count, np.column_stack((lo[first], hi[first])), wl[first])
     return n_cells, base, forest
 
 

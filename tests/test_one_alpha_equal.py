@@ -189,12 +189,11 @@ def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
     n = 400
     pairs = np.unique(np.sort(rng.integers(0, n, (1500, 2)), axis=1), axis=0)
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    a, b = pairs[:, 0], pairs[:, 1]
-    w = rng.integers(0, 50, len(a)).astype(float)  # many ties, zeros
+    w = rng.integers(0, 50, len(pairs)).astype(float)  # many ties, zeros
     w[::37] = np.inf
-    got = measures._spanning_forest(n, a, b, w, descending=descending)
+    got = measures._spanning_forest(n, pairs, w, descending=descending)
     monkeypatch.setattr(delaunay, "_kernel_graph", lambda: None)
-    want = measures._spanning_forest(n, a, b, w, descending=descending)
+    want = measures._spanning_forest(n, pairs, w, descending=descending)
     np.testing.assert_array_equal(got[0], want[0])
     for cut in np.unique(w):
         # a minimum forest spans the links below each weight, a maximum one those above
@@ -243,7 +242,8 @@ def test_weighted_forest_is_kruskal(seed: int, descending: bool, dtype: type) ->
     srt = srt[simple[srt]]
     last = np.r_[(lo[srt][1:] != lo[srt][:-1]) | (hi[srt][1:] != hi[srt][:-1]), True]
     pick = srt[last]
-    want = measures._spanning_forest(n, lo[pick], hi[pick], w[pick], descending=descending)
+    want = measures._spanning_forest(n, np.column_stack((lo[pick], hi[pick])), w[pick],
+                                     descending=descending)
     np.testing.assert_array_equal(np.sort(got[0]), want[0])
     with pytest.raises(ValueError):
         delaunay.weighted_forest(n, np.array([[0, n]], dtype=dtype), np.ones(1))
