@@ -179,10 +179,7 @@ def _complex_labels(n_nodes: int, ends: NDArray[np.integer], table: Any, alpha: 
     keep = _face_in_complex(table, alpha)
     if complement:
         keep = ~keep
-    a, b = ends[:, 0][keep], ends[:, 1][keep]
-    if complement:
-        a = np.where(a == -1, n_nodes - 1, a)
-        b = np.where(b == -1, n_nodes - 1, b)
+    a, b = (np.where(e == -1, n_nodes - 1, e) for e in (ends[:, 0][keep], ends[:, 1][keep]))
     return _connected(n_nodes, a, b)
 
 

@@ -10,6 +10,12 @@
 
 namespace as3d {
 
+// In the alpha-complex at alpha (state not EXTERIOR): entry alpha (rho if unattached, else mu)
+// below alpha.
+inline bool in_complex(bool attached, double rho, double mu, double alpha) {
+  return mu < alpha || (rho < alpha && !attached);
+}
+
 inline void classify_faces(const bool* on_hull, const bool* attached, const double* rho,
                            const double* mu, const double* Mu, std::int64_t m, double alpha,
                            std::uint8_t* state) {

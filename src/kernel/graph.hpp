@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "buffer.hpp"
+#include "classify.hpp"
 
 #ifdef CGAL_LINKED_WITH_TBB
 #include <tbb/parallel_for.h>
@@ -106,7 +107,7 @@ std::int64_t label_complex(std::int64_t n, const I* ends, const double* rho, con
                            const bool* attached, std::int64_t m, double alpha, bool complement,
                            L* parent, std::int32_t* label, L* root) {
   auto link = [&](std::int64_t i, std::int64_t& x, std::int64_t& y) {
-    const bool in = mu[i] < alpha || (rho[i] < alpha && !attached[i]);
+    const bool in = in_complex(attached[i], rho[i], mu[i], alpha);
     if (in == complement) return false;
     x = std::int64_t(ends[2 * i]);
     y = std::int64_t(ends[2 * i + 1]);
