@@ -136,46 +136,68 @@ void spanning_forest(std::int64_t n, const I* a, const I* b, std::int64_t m, con
   }
 }
 
+// One half-edge as the grouping by undirected edge sorts it: its larger end and its number.
+template <class K>
+struct HalfEdgeKey {
+  K hi, h;
+};
+
+// The half-edges h = 0 .. m-1, whose ends ends(h, s, d) gives (in [0, nv)), grouped by
+// undirected edge: ent[] the stable sort of the keys (min(s, d), max(s, d)), each entry the
+// half-edge and its larger end, by a counting sort on the smaller end (start[] is scratch of
+// nv + 1; it ends as the end of every vertex's bucket) and an insertion sort on the larger end
+// within each (small) bucket.  K: uint32 when everything fits (halves the scatter's traffic).
+template <class K, class Ends>
+void group_by_edge(std::int64_t nv, std::int64_t m, const Ends& ends, std::int64_t* start,
+                   HalfEdgeKey<K>* ent) {
+  for (std::int64_t v = 0; v <= nv; ++v) start[v] = 0;
+  for (std::int64_t h = 0; h < m; ++h) {
+    std::int64_t s, d;
+    ends(h, s, d);
+    ++start[(s < d ? s : d) + 1];
+  }
+  for (std::int64_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  for (std::int64_t h = 0; h < m; ++h) {
+    std::int64_t s, d;
+    ends(h, s, d);
+    ent[start[s < d ? s : d]++] = {K(s < d ? d : s), K(h)};
+  }
+  std::int64_t begin = 0;
+  for (std::int64_t v = 0; v < nv; ++v) {
+    const std::int64_t end = start[v];
+    for (std::int64_t i = begin + 1; i < end; ++i) {  // stable: buckets hold a dozen entries
+      const HalfEdgeKey<K> e = ent[i];
+      std::int64_t j = i - 1;
+      while (j >= begin && ent[j].hi > e.hi) {
+        ent[j + 1] = ent[j];
+        --j;
+      }
+      ent[j + 1] = e;
+    }
+    begin = end;
+  }
+}
+
 // The half-edges of a triangle mesh grouped by undirected edge: order[] receives the
 // permutation that sorts the keys (min(src, dst), max(src, dst)) stably -- the same as numpy's
-// argsort(min * n + max, kind="stable") -- by a counting sort on the smaller end and a stable
-// sort on the larger end within each (small) bucket.  start[] is scratch of n + 1 entries.
+// argsort(min * n + max, kind="stable") -- by group_by_edge.  start[] is scratch of n + 1
+// entries.
 template <class I>
 void edge_order(std::int64_t n, const I* src, const I* dst, std::int64_t m,
                 std::int64_t* start, std::int64_t* order) {
-  for (std::int64_t v = 0; v <= n; ++v) start[v] = 0;
   for (std::int64_t h = 0; h < m; ++h) {
     const std::int64_t s = std::int64_t(src[h]), d = std::int64_t(dst[h]);
     if (s < 0 || s >= n || d < 0 || d >= n)
       throw std::invalid_argument("half-edge " + std::to_string(h) + " has a vertex outside [0, " +
                                   std::to_string(n) + ")");
-    ++start[(s < d ? s : d) + 1];
   }
-  for (std::int64_t v = 0; v < n; ++v) start[v + 1] += start[v];
-  for (std::int64_t h = 0; h < m; ++h) {
-    const std::int64_t s = std::int64_t(src[h]), d = std::int64_t(dst[h]);
-    order[start[s < d ? s : d]++] = h;
-  }
-  // start[v] is now the end of bucket v (= the beginning of bucket v + 1).
-  std::int64_t begin = 0;
-  for (std::int64_t v = 0; v < n; ++v) {
-    const std::int64_t end = start[v];
-    // insertion sort by the larger end: stable, and buckets hold a dozen half-edges
-    for (std::int64_t i = begin + 1; i < end; ++i) {
-      const std::int64_t h = order[i];
-      const std::int64_t key = std::int64_t(src[h] < dst[h] ? dst[h] : src[h]);
-      std::int64_t j = i - 1;
-      while (j >= begin) {
-        const std::int64_t g = order[j];
-        const std::int64_t kg = std::int64_t(src[g] < dst[g] ? dst[g] : src[g]);
-        if (kg <= key) break;
-        order[j + 1] = g;
-        --j;
-      }
-      order[j + 1] = h;
-    }
-    begin = end;
-  }
+  Buf<HalfEdgeKey<std::int64_t>> ent(std::size_t(m), 0);
+  auto ends = [&](std::int64_t h, std::int64_t& s, std::int64_t& d) {
+    s = std::int64_t(src[h]);
+    d = std::int64_t(dst[h]);
+  };
+  group_by_edge(n, m, ends, start, ent.data());
+  for (std::int64_t i = 0; i < m; ++i) order[i] = ent[i].h;
 }
 
 // An unsigned key that sorts like the double x (or -x): -0.0 as +0.0, and every NaN after

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "buffer.hpp"
+#include "graph.hpp"
 
 namespace as3d {
 namespace repair {
@@ -178,48 +179,16 @@ struct Faces {
   }
 };
 
-// The half-edges grouped by undirected edge, as mesh.half_edges: ent[] the stable sort of
-// the keys (min(src, dst), max(src, dst)), each entry the half-edge and its larger end, by a
-// counting sort on the smaller end (start[] is scratch of n_vertices + 1; it ends as the end
-// of every vertex's bucket) and an insertion sort on the larger end within each bucket.  The
-// keys are read once, in face order; K (uint32 when everything fits) halves the traffic of
-// the scatter.
-template <class K>
-struct HalfEdgeKey {
-  K hi, h;
-};
-
+// The half-edges grouped by undirected edge, as mesh.half_edges (graph.hpp's group_by_edge
+// over the faces' half-edges h = 3 f + k, from faces[h] to the next corner of its face).
 template <class J, class K>
 void group_half_edges(const J* faces, std::int64_t nf, std::int64_t nv, std::int64_t* start,
                       HalfEdgeKey<K>* ent) {
-  for (std::int64_t v = 0; v <= nv; ++v) start[v] = 0;
-  for (std::int64_t f = 0; f < nf; ++f) {
-    const std::int64_t x = std::int64_t(faces[3 * f]), y = std::int64_t(faces[3 * f + 1]),
-                       z = std::int64_t(faces[3 * f + 2]);
-    ++start[(x < y ? x : y) + 1];
-    ++start[(y < z ? y : z) + 1];
-    ++start[(z < x ? z : x) + 1];
-  }
-  for (std::int64_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  for (std::int64_t h = 0; h < 3 * nf; ++h) {
-    const std::int64_t s = std::int64_t(faces[h]);
-    const std::int64_t d = std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]);
-    ent[start[s < d ? s : d]++] = {K(s < d ? d : s), K(h)};
-  }
-  std::int64_t begin = 0;
-  for (std::int64_t v = 0; v < nv; ++v) {
-    const std::int64_t end = start[v];
-    for (std::int64_t i = begin + 1; i < end; ++i) {
-      const HalfEdgeKey<K> e = ent[i];
-      std::int64_t j = i - 1;
-      while (j >= begin && ent[j].hi > e.hi) {
-        ent[j + 1] = ent[j];
-        --j;
-      }
-      ent[j + 1] = e;
-    }
-    begin = end;
-  }
+  auto ends = [&](std::int64_t h, std::int64_t& s, std::int64_t& d) {
+    s = std::int64_t(faces[h]);
+    d = std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]);
+  };
+  group_by_edge(nv, 3 * nf, ends, start, ent);
 }
 
 // The pairs of the edges of two faces (twin[]), the half-edges of the edges of more than two
