@@ -350,6 +350,35 @@ def test_parallel_same_tables() -> None:
         np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=0)
 
 
+@pytest.mark.parametrize("kind", ["cube", "sphere", "grid"])
+def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
+    """The default (threaded table passes, sequential insertion) gives the very arrays of
+    ``parallel=False``, row for row, run after run: the threaded edge pass used to emit its
+    edges in the order its blocks finished."""
+    if not _kernel.version()["tbb"]:
+        pytest.skip("built without TBB")
+    rng = np.random.default_rng(7)
+    if kind == "cube":
+        points = rng.random((40000, 3))
+    elif kind == "sphere":
+        points = rng.normal(size=(60000, 3))
+        points /= np.linalg.norm(points, axis=1, keepdims=True)
+    else:  # cospherical and coplanar everywhere, with a rotation
+        g = np.arange(30.0)
+        points = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        points = points @ q
+    points = np.ascontiguousarray(points)
+    seq = _kernel.spectrum(points, parallel=False)
+    assert len(seq["tetra_vertices"]) > 2 * 65536  # the edge pass runs in blocks
+    for _ in range(3):
+        auto = _kernel.spectrum(points, timings=True)
+        assert auto.pop("timings")["parallel_tables"]
+        assert auto.keys() == seq.keys()
+        for key, value in seq.items():
+            np.testing.assert_array_equal(auto[key], value, err_msg=key)
+
+
 def test_bad_input() -> None:
     rng = np.random.default_rng(3)
     good = centred(rng.random((50, 3)))

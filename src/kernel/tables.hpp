@@ -290,8 +290,16 @@ void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_
     {
       std::vector<Point> pts(static_cast<std::size_t>(n));
       for (std::size_t i = 0; i < pts.size(); ++i) pts[i] = input[i].first;
-      CGAL::spatial_sort<CGAL::Sequential_tag>(order.begin(), order.end(),
+      // On threads when the tables are (the same order either way: the Hilbert recursion
+      // splits at the same medians; only the sub-ranges run in parallel).
+#ifdef CGAL_LINKED_WITH_TBB
+      if (par_tables)
+        CGAL::spatial_sort<CGAL::Parallel_tag>(order.begin(), order.end(),
                                                Traits(CGAL::make_property_map(pts), K()));
+      else
+#endif
+        CGAL::spatial_sort<CGAL::Sequential_tag>(order.begin(), order.end(),
+                                                 Traits(CGAL::make_property_map(pts), K()));
     }
     checkpoint();  // the sort takes ~0.3 s per million points
     // With threaded tables the ranks' Hilbert sort runs beside the (sequential) insertion.
@@ -554,6 +562,10 @@ void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   out.tri_exact = n_exact_total;
 }
 
+// The edge pass on threads: blocks of this many tets, this many blocks per wave.
+constexpr std::int64_t kEdgeBlock = 65536;
+constexpr std::int64_t kEdgeWave = 16;
+
 // One edge, before its vertices are mapped to input rows.
 struct EdgeRecord {
   std::int64_t a, b;  // ranks
@@ -561,15 +573,16 @@ struct EdgeRecord {
   bool hull, att;
 };
 
-// The edges first met in tets [lo, hi) (tets scanned in id order, 6 local edges each): each is
-// walked around once, and marked in every tet of its ring, so that no other tet starts it again.
-// kShared (parallel blocks): the marks are shared by all blocks, read and written with relaxed
-// atomics; a mark lost to a race costs a second walk, and the edge is emitted only by the walk
-// that first sets its bit in `claim` at its lowest-id tet.
-template <bool kShared, class I, class Emit>
+// The edges owned by tets [lo, hi): an edge is owned by the lowest-id tet of its ring (and
+// there by its local index), and emitted in (owner, local index) order, the order of one
+// sequential scan of all tets.  Each tet of the range starts a walk around each of its 6
+// local edges not yet marked; a walk marks the edge in every tet of its ring inside the range
+// (a block's marks are its own: no other block reads or writes them), and emits the edge when
+// its owner lies in the range.  A ring that spans blocks is walked once per block (about 7%
+// more walks at blocks of 65,536 tets); its edge is emitted by one block only.
+template <class I, class Emit>
 void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::uint8_t* mark,
-                std::uint8_t* claim, std::int64_t lo, std::int64_t hi, std::int64_t& n_exact_out,
-                Emit&& emit) {
+                std::int64_t lo, std::int64_t hi, std::int64_t& n_exact_out, Emit&& emit) {
   // Everything the walk reads, as local values: the mark stores (bytes) may alias anything,
   // so values reached through references or a closure would be reloaded after each of them.
   const double* const P = w.Pl.data();
@@ -583,24 +596,15 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
   const std::int64_t* const base = fi.base.data();
   const double inf = std::numeric_limits<double>::infinity();
   std::int64_t n_exact = 0;
-  auto get = [mark](std::int64_t t) -> std::uint8_t {
-    if constexpr (kShared) return __atomic_load_n(&mark[t], __ATOMIC_RELAXED);
-    return mark[t];
-  };
-  auto set = [mark, get](std::int64_t t, int e) {
-    const std::uint8_t m = std::uint8_t(get(t) | (1u << e));
-    if constexpr (kShared) __atomic_store_n(&mark[t], m, __ATOMIC_RELAXED);
-    else mark[t] = m;
-  };
+  auto set = [mark](std::int64_t t, int e) { mark[t] = std::uint8_t(mark[t] | (1u << e)); };
   // triangle id of face f of tet t when t owns it
   auto tri_id = [own, rel, base](std::int64_t t, int f) -> std::int64_t {
     return base[std::size_t(t >> FaceIndex::kGroupBits)] + std::int64_t(rel[std::size_t(t)]) +
            kPop4[own[std::size_t(t)] & ((1u << f) - 1u)];
   };
-  (void)claim;
   for (std::int64_t t0 = lo; t0 < hi; ++t0) {
     for (int e0 = 0; e0 < 6; ++e0) {
-      if (get(t0) & (1u << e0)) continue;
+      if (mark[t0] & (1u << e0)) continue;
       set(t0, e0);
       const int i = kEdgeEnds[e0][0], j = kEdgeEnds[e0][1];
       const std::int64_t a = V[4 * t0 + i], b = V[4 * t0 + j];
@@ -610,8 +614,7 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
         if (s != i && s != j) (kk < 0 ? kk : ll) = s;
       double Mu = R[t0], mu = inf;
       bool att = false;
-      std::int64_t tmin = t0;  // the lowest-id tet of the ring and the edge's index there
-      int emin = e0;
+      std::int64_t tmin = t0;  // the lowest-id tet of the ring (the edge's owner)
       // Walk around the edge: cross face `ck` of `cur`, the triangle (a, b, x), x = local
       // `cl` of cur.  Returns true when the walk comes back to t0 (interior edge), false at
       // the hull.  The triangle's id: the lower-id tet of the two owns the face.
@@ -619,7 +622,6 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
         double lmu = mu, lMu = Mu;
         bool latt = att;
         std::int64_t ltmin = tmin, lexact = 0;
-        int lemin = emin;
         std::int64_t cur = t0, x = V[4 * cur + cl];
         bool closed;
         for (;;) {
@@ -650,15 +652,14 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
             closed = true;
             break;
           }
-          const int en = kEdgeIndex[ia][ib];
-          set(nxt, en);
-          if (kShared && nxt < ltmin) ltmin = nxt, lemin = en;
+          if (nxt >= lo && nxt < hi) set(nxt, kEdgeIndex[ia][ib]);
+          ltmin = std::min(ltmin, nxt);
           lMu = std::max(lMu, rn);
           cur = nxt;
           ck = ix;
           x = wv[im];
         }
-        mu = lmu, Mu = lMu, att = latt, tmin = ltmin, emin = lemin;
+        mu = lmu, Mu = lMu, att = latt, tmin = ltmin;
         n_exact += lexact;
         return closed;
       };
@@ -667,12 +668,7 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
         hull = true;
         walk(ll, kk);
       }
-      if constexpr (kShared) {
-        const std::uint8_t bit = std::uint8_t(1u << emin);
-        if (__atomic_fetch_or(&claim[tmin], bit, __ATOMIC_RELAXED) & bit) continue;
-      }
-      (void)tmin;
-      (void)emin;
+      if (tmin < lo) continue;  // owned by an earlier block, which emits it
       // half the length <= every incident triangle's entry, up to rounding: clamp (as above)
       emit(EdgeRecord{a, b, std::min(half_length(pa, pb), mu), mu, Mu, hull, att});
     }
@@ -712,37 +708,50 @@ void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
                               std::to_string(E) + ")");
   };
 #ifdef CGAL_LINKED_WITH_TBB
-  if (par && T >= 65536) {
-    std::vector<std::uint8_t> claim(std::size_t(T), 0);
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, T, 16384),
-                      [&](const tbb::blocked_range<std::int64_t>& br) {
-      std::vector<EdgeRecord> buf;
-      buf.reserve(4096);
-      std::int64_t local_exact = 0;
-      auto flush = [&]() {
-        const std::int64_t base =
-            __atomic_fetch_add(&count, std::int64_t(buf.size()), __ATOMIC_RELAXED);
-        if (base + std::int64_t(buf.size()) > E) throw overflow();
-        for (std::size_t q = 0; q < buf.size(); ++q) store(base + std::int64_t(q), buf[q]);
-        buf.clear();
-      };
-      edge_block<true>(w, out, fi, mark.data(), claim.data(), br.begin(), br.end(),
-                       local_exact, [&](const EdgeRecord& r) {
-                         buf.push_back(r);
-                         if (buf.size() == 4096) flush();
-                       });
-      flush();
-      __atomic_fetch_add(&n_exact, local_exact, __ATOMIC_RELAXED);
-    });
+  if (par && T >= 2 * kEdgeBlock) {
+    // Waves of blocks on threads, each block into its own buffer; after a wave the buffers
+    // are copied out in block order, so the table is the sequential one (the same rows in
+    // the same order, whatever the threads did).  A wave's buffers hold ~1/8 of the edges of
+    // 1e6 points at most (kEdgeWave blocks), reused from wave to wave.
+    const std::int64_t n_blocks = (T + kEdgeBlock - 1) / kEdgeBlock;
+    std::vector<std::vector<EdgeRecord>> bufs(std::size_t(std::min(n_blocks, kEdgeWave)));
+    std::vector<std::int64_t> exact(bufs.size(), 0), offset(bufs.size() + 1, 0);
+    for (std::int64_t w0 = 0; w0 < n_blocks; w0 += kEdgeWave) {
+      const std::int64_t nw = std::min(kEdgeWave, n_blocks - w0);
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nw, 1),
+                        [&](const tbb::blocked_range<std::int64_t>& br) {
+        for (std::int64_t q = br.begin(); q < br.end(); ++q) {
+          auto& buf = bufs[std::size_t(q)];
+          buf.clear();
+          const std::int64_t lo = (w0 + q) * kEdgeBlock, hi = std::min(T, lo + kEdgeBlock);
+          exact[std::size_t(q)] = 0;
+          edge_block(w, out, fi, mark.data(), lo, hi, exact[std::size_t(q)],
+                     [&](const EdgeRecord& r) { buf.push_back(r); });
+        }
+      });
+      for (std::int64_t q = 0; q < nw; ++q) {
+        offset[std::size_t(q) + 1] = offset[std::size_t(q)] + std::int64_t(bufs[std::size_t(q)].size());
+        n_exact += exact[std::size_t(q)];
+      }
+      if (count + offset[std::size_t(nw)] > E) throw overflow();
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nw, 1),
+                        [&](const tbb::blocked_range<std::int64_t>& br) {
+        for (std::int64_t q = br.begin(); q < br.end(); ++q) {
+          const auto& buf = bufs[std::size_t(q)];
+          const std::int64_t base = count + offset[std::size_t(q)];
+          for (std::size_t i = 0; i < buf.size(); ++i) store(base + std::int64_t(i), buf[i]);
+        }
+      });
+      count += offset[std::size_t(nw)];
+    }
   } else
 #endif
   {
     (void)par;
-    edge_block<false>(w, out, fi, mark.data(), nullptr, 0, T, n_exact,
-                      [&](const EdgeRecord& r) {
-                        if (count >= E) throw overflow();
-                        store(count++, r);
-                      });
+    edge_block(w, out, fi, mark.data(), 0, T, n_exact, [&](const EdgeRecord& r) {
+      if (count >= E) throw overflow();
+      store(count++, r);
+    });
   }
   if (count != E)
     throw std::runtime_error("_kernel: found " + std::to_string(count) +
