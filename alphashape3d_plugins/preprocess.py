@@ -23,7 +23,7 @@ from ._validate import as_points, check_eps
 from .backends import BackendSpec, resolve
 from .memory import check_memory
 from .tolerances import TOL
-from .util.arrays import unique_rows
+from .util.arrays import bounds, unique_rows
 
 __all__ = ["Prepared", "prepare", "prepare_given", "check_extent", "check_spans_3d",
            "check_scales", "check_not_nearly_flat", "EXTENT_RANGE"]
@@ -93,7 +93,8 @@ def _transform(unique: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
 
 def check_extent(unique: NDArray[np.float64]) -> None:
     """Refuse clouds whose bounding box is too small or too large for float64 radii."""
-    extent = float((0.5 * np.ptp(unique, axis=0)).max())
+    lo, hi = bounds(unique)
+    extent = float((0.5 * (hi - lo)).max())
     lo, hi = EXTENT_RANGE
     if not lo <= extent <= hi:
         raise ValueError(
@@ -201,7 +202,8 @@ def check_scales(unique: NDArray[np.float64]) -> None:
     # needs this check, and the cgal path then never loads scipy.spatial (0.6 s of import).
     from scipy.spatial import cKDTree
 
-    extent = float(np.ptp(unique, axis=0).max())
+    lo, hi = bounds(unique)
+    extent = float((hi - lo).max())
     dist = cKDTree(unique).query(unique, k=2)[0][:, 1]
     k = int(_SCALE_QUANTILE * (len(dist) - 1))
     spacing = float(np.partition(dist, k)[k])

@@ -87,6 +87,10 @@ def test_contract_accepts_both_backends(backend: str) -> None:
     ("triangle_rho", lambda t: t.triangle_mu * 2 + 1, "rho <= mu <= Mu"),
     ("edge_Mu", lambda t: t.edge_mu * 0.5 - 1, "rho <= mu <= Mu"),
     ("tetra_rho", lambda t: np.full_like(t.tetra_rho, np.nan), "NaN"),
+    ("triangle_rho", lambda t: np.where(np.arange(len(t.triangle_rho)) == 3, np.nan,
+                                        t.triangle_rho), "NaN"),
+    ("edge_mu", lambda t: np.full_like(t.edge_mu, np.nan), "NaN"),
+    ("edge_Mu", lambda t: np.full_like(t.edge_Mu, np.nan), "NaN"),
     ("vertex_on_hull", lambda t: t.vertex_on_hull.astype(np.int64), "expected bool"),
 ])
 def test_contract_refuses_broken_tables(field, value, message) -> None:  # type: ignore[no-untyped-def]

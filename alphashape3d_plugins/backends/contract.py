@@ -200,7 +200,7 @@ class SpectrumTables:
             raise ContractError("triangle_tetra: column 0 must name a cell")
         for simplex in ("triangle", "edge"):
             rho, mu, Mu = (getattr(self, f"{simplex}_{k}") for k in ("rho", "mu", "Mu"))
-            if np.isnan(rho).any() or (rho > mu).any() or (mu > Mu).any():
+            if not ((rho <= mu).all() and (mu <= Mu).all()):  # False for NaN too
                 raise ContractError(f"{simplex}: rho <= mu <= Mu is broken (or NaN)")
         if np.isnan(self.tetra_rho).any():
             raise ContractError("tetra_rho: NaN")

@@ -52,7 +52,7 @@ from .._geometry import dot as _dot
 from ..delaunay import FACE as _FACE
 from ..delaunay import FLAT_TOL, Triangulation, flat_cells, signed_volumes6
 from ..tolerances import TOL
-from ..util.arrays import pair_key
+from ..util.arrays import bounds, pair_key
 from .contract import SpectrumTables, index_dtype
 
 __all__ = ["build", "delaunay_scipy", "spectrum_from_triangulation", "group_reduce",
@@ -356,7 +356,8 @@ def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
     """
     # qhull sees the points divided by a power of two (exact): its output, including the order
     # of cells, is then the same for a cloud and any power-of-two scaling of it.
-    centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+    lo, hi = bounds(points)
+    centre = 0.5 * (lo + hi)
     seen = points - centre
     scale = 2.0 ** np.ceil(np.log2(float(np.abs(seen).max()) or 1.0))
     seen /= scale
