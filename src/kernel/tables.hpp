@@ -144,10 +144,10 @@ using AnyTables = std::variant<Tables<std::int32_t>, Tables<std::int64_t>>;
 // Small helpers over the tables.
 
 template <class Body>
-void for_range(std::int64_t n, bool parallel, const Body& body) {
+void for_range(std::int64_t n, bool parallel, const Body& body, std::int64_t grain = 4096) {
 #ifdef CGAL_LINKED_WITH_TBB
   if (parallel) {
-    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, 4096),
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, n, std::size_t(grain)),
                       [&](const tbb::blocked_range<std::int64_t>& r) { body(r.begin(), r.end()); });
     return;
   }
@@ -458,17 +458,31 @@ void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   fi.own.resize(std::size_t(T));
   fi.rel.resize(std::size_t(T));
   fi.base.resize(std::size_t(T >> FaceIndex::kGroupBits) + 1);
+  // Each group of 2^16 tets counts its own faces (on threads), then one short prefix sum over
+  // the groups gives their bases.
+  const std::int64_t n_groups = std::int64_t(fi.base.size());
+  std::vector<std::int64_t> group_faces(std::size_t(n_groups), 0);
+  for_range(n_groups, par, [&](std::int64_t g0, std::int64_t g1) {
+    for (std::int64_t g = g0; g < g1; ++g) {
+      const std::int64_t lo = g << FaceIndex::kGroupBits;
+      const std::int64_t hi = std::min(T, (g + 1) << FaceIndex::kGroupBits);
+      std::uint32_t k = 0;
+      for (std::int64_t t = lo; t < hi; ++t) {
+        const I* nb = N + 4 * t;
+        std::uint8_t m = 0;
+        for (int f = 0; f < 4; ++f)
+          if (nb[f] < 0 || nb[f] > t) m |= std::uint8_t(1u << f);
+        fi.own[std::size_t(t)] = m;
+        fi.rel[std::size_t(t)] = k;
+        k += kPop4[m];
+      }
+      group_faces[std::size_t(g)] = k;
+    }
+  }, 1);
   std::int64_t F = 0;
-  for (std::int64_t t = 0; t < T; ++t) {
-    const I* nb = N + 4 * t;
-    std::uint8_t m = 0;
-    for (int f = 0; f < 4; ++f)
-      if (nb[f] < 0 || nb[f] > t) m |= std::uint8_t(1u << f);
-    fi.own[std::size_t(t)] = m;
-    if ((t & ((std::int64_t(1) << FaceIndex::kGroupBits) - 1)) == 0)
-      fi.base[std::size_t(t >> FaceIndex::kGroupBits)] = F;
-    fi.rel[std::size_t(t)] = std::uint32_t(F - fi.base[std::size_t(t >> FaceIndex::kGroupBits)]);
-    F += kPop4[m];
+  for (std::int64_t g = 0; g < n_groups; ++g) {
+    fi.base[std::size_t(g)] = F;
+    F += group_faces[std::size_t(g)];
   }
   if (F != out.F)
     throw std::runtime_error("_kernel: counted " + std::to_string(F) + " triangles, " +
