@@ -162,23 +162,6 @@ def label_components(n_nodes: int, a: Annotated[NDArray[numpy.int64], dict(shape
 def label_components(n_nodes: int, a: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], *, roots: bool = False) -> tuple: ...
 
 @overload
-def spanning_forest(n_nodes: int, a: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], order: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.bool_]:
-    """
-    Kruskal's spanning forest: the links ``a[i] -- b[i]`` taken in
-    the sequence ``order`` (int64, a permutation of the link indices, e.g. an argsort by weight),
-    each kept when it joins two components. Returns keep (m,) bool, indexed like ``a``: a minimum
-    spanning forest for weights that ``order`` sorts ascending. Releases the GIL.
-
-    Raises
-    ------
-    ValueError
-        Mismatched lengths, an order entry or link end out of range, n_nodes >= 2**31 - 1.
-    """
-
-@overload
-def spanning_forest(n_nodes: int, a: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], b: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], order: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.bool_]: ...
-
-@overload
 def edge_order(n_vertices: int, src: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], dst: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> NDArray[numpy.int64]:
     """
     The half-edges ``src[h] -> dst[h]`` grouped by undirected edge: the permutation

@@ -24,7 +24,7 @@ from .tolerances import TOL
 from .util.arrays import pair_key
 
 __all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE",
-           "label_components", "label_complex", "kruskal_forest", "weighted_forest",
+           "label_components", "label_complex", "weighted_forest",
            "solid_forest", "min_per_node", "classify_faces", "edge_order", "argsort_weights"]
 
 #: |det| below this times the product of the three edge lengths at vertex 0 means "flat".
@@ -190,18 +190,6 @@ def label_complex(n_nodes: int, ends: NDArray[np.integer], rho: NDArray[np.float
                       np.ascontiguousarray(attached, dtype=np.bool_), float(alpha),
                       complement=complement)
     return int(count), lab
-
-
-def kruskal_forest(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer],
-                   order: NDArray[np.int64]) -> NDArray[np.bool_] | None:
-    """Kruskal's spanning forest by the compiled kernel: the links ``a[i] -- b[i]`` taken in
-    the sequence ``order`` (an argsort by weight), True for those that join two components;
-    None when the kernel is not built (or predates ``spanning_forest``): the caller then uses
-    scipy's ``minimum_spanning_tree``."""
-    f = _kernel_fn("spanning_forest")
-    if f is None or n_nodes >= 2**31 - 1:
-        return None
-    return np.asarray(f(int(n_nodes), *_links(a, b), np.ascontiguousarray(order, dtype=np.int64)))
 
 
 def weighted_forest(n_nodes: int, ends: NDArray[np.integer], w: NDArray[np.float64], *,

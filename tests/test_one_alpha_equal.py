@@ -206,6 +206,25 @@ def test_spanning_forest_kernel_is_scipy(monkeypatch: pytest.MonkeyPatch,
                                                                 want[2][s2])[1])
 
 
+def _kruskal(n: int, a: np.ndarray, b: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """The oracle: Kruskal written out (union-find with path halving) over the links in the
+    given order; the indices of the links it takes, in the order taken."""
+    parent = list(range(n))
+
+    def find(x: int) -> int:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    taken = []
+    for i in order.tolist():
+        x, y = find(int(a[i])), find(int(b[i]))
+        if x != y:
+            parent[x] = y
+            taken.append(i)
+    return np.array(taken, dtype=np.int64)
+
 
 @pytest.mark.skipif(delaunay._kernel_graph() is None
                     or not hasattr(delaunay._kernel_graph(), "weighted_forest"),
@@ -229,9 +248,7 @@ def test_weighted_forest_is_kruskal(seed: int, descending: bool, dtype: type) ->
     a = np.where(ends[:, 0] == -1, n - 1, ends[:, 0])
     b = np.where(ends[:, 1] == -1, n - 1, ends[:, 1])
     order = np.argsort(-w if descending else w, kind="stable")
-    keep = delaunay.kruskal_forest(n, a, b, order)
-    assert keep is not None
-    sel = order[keep[order]]
+    sel = _kruskal(n, a, b, order)
     np.testing.assert_array_equal(got[0], w[sel])
     np.testing.assert_array_equal(got[1], a[sel])
     np.testing.assert_array_equal(got[2], b[sel])

@@ -578,24 +578,6 @@ NpArray<std::uint8_t> classify_faces_py(FlagsIn on_hull, FlagsIn attached, Colum
 }
 
 template <class I>
-NpArray<bool> spanning_forest_py(std::int64_t n_nodes, LinksIn<I> a, LinksIn<I> b,
-                                 LinksIn<std::int64_t> order) {
-  check_node_count(n_nodes, 0, "n_nodes");
-  if (a.shape(0) != b.shape(0) || a.shape(0) != order.shape(0))
-    throw std::invalid_argument("a, b and order: different lengths");
-  const std::int64_t m = std::int64_t(a.shape(0));
-  Buf<std::int32_t> parent(std::size_t(n_nodes), 0);
-  Buf<bool> keep(std::size_t(m), 0);
-  {
-    nb::gil_scoped_release release;
-    as3d::spanning_forest<I, std::int64_t, std::int32_t>(n_nodes, a.data(), b.data(), m,
-                                                         order.data(), parent.data(),
-                                                         keep.data());
-  }
-  return to_numpy(keep);
-}
-
-template <class I>
 NpArray<std::int64_t> edge_order_py(std::int64_t n_vertices, LinksIn<I> src, LinksIn<I> dst) {
   if (n_vertices < 0) throw std::invalid_argument("n_vertices must be >= 0");
   if (src.shape(0) != dst.shape(0)) throw std::invalid_argument("src and dst: different lengths");
@@ -645,20 +627,6 @@ ValueError
         nb::kw_only(), "roots"_a = false, doc);
   m.def("label_components", &label_components_py<std::int32_t>, "n_nodes"_a, "a"_a, "b"_a,
         nb::kw_only(), "roots"_a = false);
-  const char* doc_forest = R"doc(Kruskal's spanning forest: the links ``a[i] -- b[i]`` taken in
-the sequence ``order`` (int64, a permutation of the link indices, e.g. an argsort by weight),
-each kept when it joins two components. Returns keep (m,) bool, indexed like ``a``: a minimum
-spanning forest for weights that ``order`` sorts ascending. Releases the GIL.
-
-Raises
-------
-ValueError
-    Mismatched lengths, an order entry or link end out of range, n_nodes >= 2**31 - 1.
-)doc";
-  m.def("spanning_forest", &spanning_forest_py<std::int64_t>, "n_nodes"_a, "a"_a, "b"_a,
-        "order"_a, doc_forest);
-  m.def("spanning_forest", &spanning_forest_py<std::int32_t>, "n_nodes"_a, "a"_a, "b"_a,
-        "order"_a);
   m.def("edge_order", &edge_order_py<std::int64_t>, "n_vertices"_a, "src"_a, "dst"_a,
         R"doc(The half-edges ``src[h] -> dst[h]`` grouped by undirected edge: the permutation
 that sorts the keys ``(min(src, dst), max(src, dst))`` stably, i.e. numpy's

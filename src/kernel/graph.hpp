@@ -118,24 +118,6 @@ std::int64_t label_complex(std::int64_t n, const I* ends, const double* rho, con
   return label_links(n, m, link, parent, label, root);
 }
 
-// Kruskal: the links taken in the sequence order[0], order[1], ... (the caller sorts them by
-// weight); keep[i] is set for the links that join two components (a spanning forest, minimum
-// for the order's weights).  parent[] is scratch of n entries.
-template <class I, class O, class L>
-void spanning_forest(std::int64_t n, const I* a, const I* b, std::int64_t m, const O* order,
-                     L* parent, bool* keep) {
-  const DisjointSets<L> sets(parent, n);
-  for (std::int64_t i = 0; i < m; ++i) keep[i] = false;
-  for (std::int64_t s = 0; s < m; ++s) {
-    const std::int64_t i = std::int64_t(order[s]);
-    if (i < 0 || i >= m)
-      throw std::invalid_argument("order[" + std::to_string(s) + "] is not a link index");
-    const std::int64_t x = std::int64_t(a[i]), y = std::int64_t(b[i]);
-    check_link(i, x, y, n);
-    keep[i] = sets.unite(L(x), L(y));
-  }
-}
-
 // One half-edge as the grouping by undirected edge sorts it: its larger end and its number.
 template <class K>
 struct HalfEdgeKey {
