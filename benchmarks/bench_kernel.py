@@ -101,6 +101,9 @@ _PY_CHILD = textwrap.dedent("""
     import json, resource, sys, time
     import numpy as np
     sys.path.insert(0, {root!r})
+    if {baseline!r}:  # an editable install's finder would import the installed tree instead
+        sys.meta_path[:] = [f for f in sys.meta_path
+                            if not type(f).__module__.startswith("_editable")]
     points = np.load({path!r})
     method = {method!r}
     alpha = {alpha!r}
@@ -202,7 +205,8 @@ def _run_one(method: str, npy: Path, raw: Path, alpha: float, exe: Path | None, 
         return {"seconds": js["t_total"], "peak_mib": js["peak_rss_kb"] / 1024,
                 "cells": js.get("num_finite_cells"), "phases": {
                     k: js[k] for k in ("t_triangulation", "t_alpha", "t_classify")}}
-    code = _PY_CHILD.format(root=str(root), path=str(npy), method=method, alpha=alpha)
+    code = _PY_CHILD.format(root=str(root), path=str(npy), method=method, alpha=alpha,
+                            baseline=Path(root).resolve() != ROOT.resolve())
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True, env=env, timeout=timeout).stdout
     return json.loads(out.strip().splitlines()[-1])

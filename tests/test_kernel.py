@@ -359,7 +359,7 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
         pytest.skip("built without TBB")
     rng = np.random.default_rng(7)
     if kind == "cube":
-        points = rng.random((40000, 3))
+        points = rng.random((60000, 3))  # ~395k tets: 25 blocks of 16,384, two waves
     elif kind == "sphere":
         points = rng.normal(size=(60000, 3))
         points /= np.linalg.norm(points, axis=1, keepdims=True)

@@ -576,8 +576,9 @@ void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   out.tri_exact = n_exact_total;
 }
 
-// The edge pass on threads: blocks of this many tets, this many blocks per wave.
-constexpr std::int64_t kEdgeBlock = 65536;
+// The edge pass on threads: blocks of T / 32 tets, from 16,384 to 65,536 (smaller blocks
+// balance the threads, larger ones walk fewer rings twice), 16 blocks per wave.
+constexpr std::int64_t kEdgeBlockMin = 16384, kEdgeBlockMax = 65536;
 constexpr std::int64_t kEdgeWave = 16;
 
 // One edge, before its vertices are mapped to input rows.
@@ -593,7 +594,7 @@ struct EdgeRecord {
 // local edges not yet marked; a walk marks the edge in every tet of its ring inside the range
 // (a block's marks are its own: no other block reads or writes them), and emits the edge when
 // its owner lies in the range.  A ring that spans blocks is walked once per block (about 7%
-// more walks at blocks of 65,536 tets); its edge is emitted by one block only.
+// more walks at blocks of 65,536 tets, 12% at 16,384); its edge is emitted by one block only.
 template <class I, class Emit>
 void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::uint8_t* mark,
                 std::int64_t lo, std::int64_t hi, std::int64_t& n_exact_out, Emit&& emit) {
@@ -722,12 +723,13 @@ void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
                               std::to_string(E) + ")");
   };
 #ifdef CGAL_LINKED_WITH_TBB
-  if (par && T >= 2 * kEdgeBlock) {
+  const std::int64_t block = std::clamp(T / 32, kEdgeBlockMin, kEdgeBlockMax);
+  if (par && T >= 4 * kEdgeBlockMin) {
     // Waves of blocks on threads, each block into its own buffer; after a wave the buffers
     // are copied out in block order, so the table is the sequential one (the same rows in
     // the same order, whatever the threads did).  A wave's buffers hold ~1/8 of the edges of
     // 1e6 points at most (kEdgeWave blocks), reused from wave to wave.
-    const std::int64_t n_blocks = (T + kEdgeBlock - 1) / kEdgeBlock;
+    const std::int64_t n_blocks = (T + block - 1) / block;
     std::vector<std::vector<EdgeRecord>> bufs(std::size_t(std::min(n_blocks, kEdgeWave)));
     std::vector<std::int64_t> exact(bufs.size(), 0), offset(bufs.size() + 1, 0);
     for (std::int64_t w0 = 0; w0 < n_blocks; w0 += kEdgeWave) {
@@ -737,7 +739,7 @@ void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
         for (std::int64_t q = br.begin(); q < br.end(); ++q) {
           auto& buf = bufs[std::size_t(q)];
           buf.clear();
-          const std::int64_t lo = (w0 + q) * kEdgeBlock, hi = std::min(T, lo + kEdgeBlock);
+          const std::int64_t lo = (w0 + q) * block, hi = std::min(T, lo + block);
           exact[std::size_t(q)] = 0;
           edge_block(w, out, fi, mark.data(), lo, hi, exact[std::size_t(q)],
                      [&](const EdgeRecord& r) { buf.push_back(r); });
