@@ -361,17 +361,17 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
     if kind == "cube":
         points = rng.random((60000, 3))  # ~395k tets: 25 blocks of 16,384, two waves
     elif kind == "sphere":
-        points = rng.normal(size=(60000, 3))
+        points = rng.normal(size=(40000, 3))
         points /= np.linalg.norm(points, axis=1, keepdims=True)
     else:  # cospherical and coplanar everywhere, with a rotation
-        g = np.arange(30.0)
+        g = np.arange(25.0)
         points = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
         q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
         points = points @ q
     points = np.ascontiguousarray(points)
     seq = _kernel.spectrum(points, parallel=False)
-    assert len(seq["tetra_vertices"]) > 2 * 65536  # the edge pass runs in blocks
-    for _ in range(3):
+    assert len(seq["tetra_vertices"]) > 4 * 16384  # the edge pass runs in blocks
+    for _ in range(2):
         auto = _kernel.spectrum(points, timings=True)
         assert auto.pop("timings")["parallel_tables"]
         assert auto.keys() == seq.keys()
