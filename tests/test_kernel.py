@@ -364,7 +364,7 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
         points = rng.normal(size=(40000, 3))
         points /= np.linalg.norm(points, axis=1, keepdims=True)
     else:  # cospherical and coplanar everywhere, with a rotation
-        g = np.arange(25.0)
+        g = np.arange(28.0)  # 21,952 points: above the threaded-tables threshold
         points = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
         q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
         points = points @ q
