@@ -371,7 +371,7 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
     points = np.ascontiguousarray(points)
     seq = _kernel.spectrum(points, parallel=False)
     assert len(seq["tetra_vertices"]) > 4 * 16384  # the edge pass runs in blocks
-    for _ in range(2):
+    for _ in range(1 if kind == "grid" else 2):  # (CGAL takes ~3 s for this grid)
         auto = _kernel.spectrum(points, timings=True)
         assert auto.pop("timings")["parallel_tables"]
         assert auto.keys() == seq.keys()
