@@ -390,16 +390,25 @@ _MATCHINGS = {n: np.array(_matchings(n), dtype=np.int64) for n in (4, 6, 8, 10, 
 
 
 def _cyclic(hs: NDArray[np.int64], gs: NDArray[np.int64], solid: NDArray[np.int64],
-            empty: NDArray[np.int64]
+            empty: NDArray[np.int64], third: NDArray[np.int64] | None = None
             ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """The faces around each edge in cyclic order: from the edge's first half-edge,
     alternately across the solid and the empty wedge (a loop over the cycle length).
+
+    ``third`` (optional, per half-edge of ``hs``): the vertex of its face off the edge; the
+    cycle then starts at the half-edge of the smallest one, which does not depend on the
+    order or rotation of the faces (the matchings past the two rotations are numbered from
+    the start, so the repair is then the same for any order of the same faces: the tiled
+    mesh, whose faces come in another order than the spectrum's table, relies on it).
 
     Returns ``(order, start, size)``: ``hs[order[start[g] + i]]`` is the i-th half-edge
     around edge ``g`` (0..len(start)-1 in ``np.unique(gs)`` order); even i enter a solid
     wedge, odd i leave it. Edges whose cycle did not close keep ``size`` 0.
     """
     ug, first, size = np.unique(gs, return_index=True, return_counts=True)
+    if third is not None and len(hs):
+        by = np.lexsort((third, gs))  # groups in ``ug`` order, each by its third vertices
+        first = by[np.r_[0, np.cumsum(size)[:-1]]]
     srt = np.argsort(hs)
     hsort = hs[srt]
 
@@ -516,7 +525,8 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
 
 def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
                       cells: NDArray[np.int64], neighbors: NDArray[np.int64],
-                      solid: NDArray[np.bool_]
+                      solid: NDArray[np.bool_], *,
+                      empty_twin: NDArray[np.int64] | None = None
                       ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """A closed, oriented 2-manifold from the outward boundary faces of solid cells.
 
@@ -530,6 +540,11 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     cells, neighbors : ndarray of int, shape (T, 4)
         The tetrahedralization: cells and the cell across the face opposite each vertex.
     solid : ndarray of bool, shape (T,)
+    empty_twin : ndarray of int, shape (3 F,), optional
+        The partner of every half-edge across its empty wedge (:func:`empty_twins`), at least
+        at the edges of more than two faces, when the caller knows it without the non-solid
+        cells: then ``cells`` may be the solid cells alone (their walks need nothing else).
+        The tiled mesh passes it, from each tile's own triangulation (docs/scale.md).
 
     Returns
     -------
@@ -557,6 +572,11 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         twin, klab, groups, lost, empty, first_bad = paired
         # without the kernel's labels (a broken table), numpy's pointer doubling
         lab = fan_labels(faces, twin) if klab is None else klab
+    if empty_twin is not None:
+        given = np.asarray(empty_twin, dtype=np.int64)
+
+        def empty(h: NDArray[np.int64]) -> NDArray[np.int64]:
+            return given[h]
     if lost:  # cannot happen for a consistent table; never let it crash the mesh
         log.warning("%d half-edges found no consistent partner around their edge", lost)
     solid_pair = twin.copy()
@@ -584,7 +604,8 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             seen = np.union1d(seen, bad)
             sel = np.isin(groups[1], seen)
             hs, gs = groups[0][sel], groups[1][sel]
-            cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty(hs)))
+            third = src_of[3 * (hs // 3) + (hs % 3 + 2) % 3]
+            cyc = (hs, np.unique(gs), *_cyclic(hs, gs, solid_pair, empty(hs), third))
             cyc_gs = gs
             # What the rounds touch lies at the vertices of ``seen``: its corners (grouped by
             # vertex, to pick those of a few vertices) and the edges near them are passes over

@@ -41,7 +41,7 @@ from .._validate import as_queries, check_alpha
 from ..boundary import cell_boundary
 from ..delaunay import cell_neighbors, label_components
 from ..manifold import split_nonmanifold
-from ..mesh import TriangleMesh
+from ..mesh import TriangleMesh, half_edges
 from ..tables import INTERIOR, REGULAR
 from . import worker
 from .partition import (
@@ -621,10 +621,60 @@ class TiledAlphaShape:
         order = np.lexsort((key[:, 2], key[:, 1], key[:, 0]))
         return faces[order], low[order]
 
-    def _mesh_points(self, vids: NDArray[np.int64]) -> NDArray[np.float64]:
+    @cached_property
+    def _mesh_table(self) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """(global ids, coordinates) of the mesh vertices, once each, by increasing id."""
         ids, pts = self._gather("mesh_ids", "mesh_pts")
         uid, first = np.unique(ids, return_index=True)
-        return pts[first][np.searchsorted(uid, vids)]
+        return uid, pts[first]
+
+    def _mesh_points(self, vids: NDArray[np.int64]) -> NDArray[np.float64]:
+        uid, pts = self._mesh_table
+        return pts[np.searchsorted(uid, vids)]
+
+    def _empty_twins(self, faces: NDArray[np.int64], face_cells: NDArray[np.int64]
+                     ) -> NDArray[np.int64]:
+        """The partner across its empty wedge (``manifold.empty_twins``) of every half-edge
+        ``3 f + k`` of ``faces`` (F, 3), outward, global ids, whose solid cells are
+        ``face_cells`` (F, 4), at the edges of more than two faces (-1 elsewhere): each edge's
+        wedges are walked by the tile whose core holds its smaller vertex."""
+        twin = np.full(3 * len(faces), -1, dtype=np.int64)
+        order, start, count, src, dst = half_edges(faces, int(faces.max()) + 1)
+        many = count > 2
+        if not many.any():
+            return twin
+        gid = np.repeat(np.arange(len(count)), count)
+        h = order[many[gid]]
+        g = gid[many[gid]]
+        f, kk = np.divmod(h, 3)
+        third = faces[f, (kk + 2) % 3]
+        a, b = np.minimum(src[h], dst[h]), np.maximum(src[h], dst[h])
+        w = face_cells[f].sum(axis=1) - faces[f].sum(axis=1)
+        sp = self.spectrum
+        tile = sp.grid.core_tile(self._mesh_points(a))
+        per: dict[int, tuple[Any, ...]] = {}
+        rows: dict[int, NDArray[np.int64]] = {}
+        for k in np.unique(tile):
+            sel = np.flatnonzero(tile == k)
+            rows[int(k)] = sel
+            per[int(k)] = (np.c_[a[sel], b[sel], third[sel], w[sel]],)
+        got = sp._run.map("empty wedges", worker.empty_twins_tile, sorted(per),
+                          str(sp.workdir), self.alpha, per_tile=per)
+        y = np.empty(len(h), dtype=np.int64)
+        for k, sel in rows.items():
+            y[sel] = got[k]
+        # the half-edge of face (a, b, y) at the same edge: by (edge, third vertex)
+        key = np.lexsort((third, g))
+        ks, kt = g[key], third[key]
+        view = np.dtype([("g", np.int64), ("t", np.int64)])
+        table = np.ascontiguousarray(np.c_[ks, kt]).view(view).ravel()
+        want = np.ascontiguousarray(np.c_[g, y]).view(view).ravel()
+        at = np.minimum(np.searchsorted(table, want), len(table) - 1)
+        if not (table[at] == want).all():
+            raise RuntimeError("an empty wedge ends at no boundary face of its edge: the tiles "
+                               "disagree (please report this with the input)")
+        twin[h] = h[key[at]]
+        return twin
 
     def mesh(self, *, manifold: bool = True) -> Any:
         """The boundary as the same :class:`~alphashape3d_plugins.mesh.TriangleMesh` as
@@ -634,11 +684,11 @@ class TiledAlphaShape:
         ``manifold=True`` runs the core's repair (:func:`~alphashape3d_plugins.manifold.
         split_nonmanifold`) on the merged faces and the solid's cells (the INTERIOR
         tetrahedra, gathered from their owning tiles): the solid wedges around every edge are
-        walked exactly as in one process. The cells outside the solid are not gathered (most
-        have radii above ``alpha_max`` and are not decided by any tile), so the repair sees
-        their side as "outside"; where that changes a pairing (an edge whose solid pieces
-        touch at both ends, re-paired across its empty wedges) ``is_manifold`` of the result
-        reports it (docs/scale.md).
+        walked exactly as in one process. The one thing the repair reads from the cells
+        outside the solid, where each empty wedge round an edge of more than two faces ends,
+        is computed by the tile that owns the edge in its own triangulation
+        (:func:`~alphashape3d_plugins.tiled.worker.empty_twins_tile`, exact: docs/scale.md),
+        so the vertex split is the one of ``AlphaShape.mesh()`` too.
         """
         faces, low = self._faces()
         comp = self.components
@@ -650,7 +700,9 @@ class TiledAlphaShape:
             tri, tri_cells, _ = cell_boundary(cells, neighbors, solid)
             # the solid cell of every merged face, by its sorted vertex triple
             face_cell = tri_cells[_match_rows(np.sort(tri, axis=1), np.sort(faces, axis=1)), 0]
-            new_faces, old = split_nonmanifold(faces, face_cell, cells, neighbors, solid)
+            new_faces, old = split_nonmanifold(
+                faces, face_cell, cells, neighbors, solid,
+                empty_twin=self._empty_twins(faces, cells[face_cell]))
             vertex_ids = old
             faces_ids = new_faces
             coords = self._mesh_points(vertex_ids)

@@ -43,7 +43,7 @@ from ..tables import (
 from .partition import TileGrid, part_dir, tile_parts
 
 __all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
-           "ply_tile"]
+           "empty_twins_tile", "ply_tile"]
 
 _INF = np.inf
 
@@ -599,6 +599,87 @@ def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float6
             np.logical_or.at(good, qi_a, hit)
             res[check] = good
     return res
+
+
+def _rows_of(table: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Index in ``table`` (k, 4) of every row of ``rows`` (m, 4), both with sorted rows;
+    -1 where a row is absent (a merge of the two lexicographic orders by search)."""
+    view = np.dtype([(f"c{j}", np.int64) for j in range(4)])
+    order = np.lexsort(table.T[::-1])
+    key = np.ascontiguousarray(table[order], dtype=np.int64).view(view).ravel()
+    want = np.ascontiguousarray(rows, dtype=np.int64).view(view).ravel()
+    pos = np.minimum(np.searchsorted(key, want), max(len(key) - 1, 0))
+    hit = key[pos] == want if len(key) else np.zeros(len(want), dtype=bool)
+    return np.where(hit, order[pos] if len(order) else -1, -1)
+
+
+def empty_twins_tile(workdir: str, k: int, alpha: float, wedges: NDArray[np.int64]
+                     ) -> NDArray[np.int64]:
+    """Where each empty wedge ends, round edges that tile ``k`` owns, from its own cells.
+
+    ``wedges`` (m, 4), global ids ``(a, b, x, w)``: a boundary face ``(a, b, x)`` of the
+    shape at ``alpha``, whose solid cell is ``(a, b, x, w)``, and its edge ``(a, b)``, whose
+    smaller vertex ``a`` is in the tile's core. Returns, per row, the third vertex ``y`` of
+    the boundary face that closes the empty wedge beyond ``(a, b, x)``: the walk round the
+    edge from the face, away from ``w``, through cells outside the shape (radius not below
+    ``alpha``), stops before the first solid one; ``(a, b, y)`` is the face between them
+    (:func:`~alphashape3d_plugins.manifold.empty_twins` in one process).
+
+    Exact: the solid cells round the edge (radius < alpha <= alpha_max, a core vertex) are
+    the cloud's, and every cell of the tile round the edge that is not solid is outside the
+    shape (a spurious cell, or one of a sentinel, has a radius above alpha_max); the cells
+    of a triangulation round an edge are in the order of their angle about it, so the first
+    solid one reached in the tile is the first one in the whole cloud, where the outside of
+    the hull counts as one empty wedge (the sentinels put every real edge inside the tile).
+    """
+    d = tile_dir(workdir, k)
+    pts, ids = _load(d, "pts", "ids")
+    tv, tn, trho = _cells(d, pts)
+    q = np.asarray(wedges, dtype=np.int64).reshape(-1, 4)
+    if not len(q):
+        return np.zeros(0, dtype=np.int64)
+    loc = np.minimum(np.searchsorted(ids, q), max(len(ids) - 1, 0))
+    if not len(ids) or not (ids[loc] == q).all():
+        raise RuntimeError(f"tile {k}: a wedge has a vertex the tile does not hold")
+    a, b, x, w = loc.T
+    # the solid cell of each face, among the cells at the edges' first vertices
+    mark = np.zeros(len(pts), dtype=bool)
+    mark[a] = True
+    cand = np.flatnonzero(mark[tv].any(axis=1))
+    found = _rows_of(np.sort(tv[cand], axis=1), np.sort(loc, axis=1))
+    if (found < 0).any():
+        raise RuntimeError(f"tile {k}: a boundary face's solid cell is not a cell of the tile")
+    s = cand[found]
+    solid = trho < alpha  # INTERIOR at alpha (classify_tetrahedra)
+    if not solid[s].all():
+        raise RuntimeError(f"tile {k}: a boundary face's solid cell is outside the shape")
+    c = tn[s, _column(tv[s], w)]  # the cell beyond the face
+    p = x
+    out = np.full(len(q), -1, dtype=np.int64)
+    idx = np.arange(len(q))
+    for _ in range(1 << 16):  # MAX_CYCLE of the repair: a longer walk is a broken table
+        if not len(idx):
+            break
+        if (c < 0).any() or solid[c].any():
+            raise RuntimeError(f"tile {k}: a walk round an edge left the tile's cells")
+        rows = tv[c]
+        nxt = tn[c, _column(rows, p)]  # across the face (a, b, y) away from p
+        y = rows.sum(axis=1) - a[idx] - b[idx] - p
+        stop = (nxt >= 0) & solid[np.maximum(nxt, 0)]
+        out[idx[stop]] = y[stop]
+        go = ~stop
+        idx, c, p = idx[go], nxt[go], y[go]
+    else:
+        raise RuntimeError(f"tile {k}: a walk round an edge did not close")
+    return ids[out]
+
+
+def _column(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Column of ``v`` in each row of ``rows`` (k, 4); it must occur."""
+    hit = rows == np.asarray(v)[:, None]
+    if not hit.any(axis=1).all():
+        raise RuntimeError("a vertex is not in its cell")
+    return np.argmax(hit, axis=1)
 
 
 #: One PLY vertex record of the tiled writer: coordinates and the row in the input cloud.
