@@ -27,7 +27,7 @@ if not kernel_available():  # pragma: no cover
 from alphashape3d_plugins.boundary import _outward_rows_kernel  # noqa: E402
 from alphashape3d_plugins.manifold import _Faces, empty_twins, split_nonmanifold  # noqa: E402
 from alphashape3d_plugins.tables import INTERIOR, REGULAR  # noqa: E402
-from alphashape3d_plugins.tiled import TiledAlphaSpectrum  # noqa: E402
+from alphashape3d_plugins.tiled import TiledAlphaSpectrum, worker  # noqa: E402
 
 from .test_tiled import (  # noqa: E402
     clustered_cloud,
@@ -158,14 +158,22 @@ def test_manifold_mesh_equals_monolithic(client, name, tiles):
             assert_same_mesh(ts.at(a).mesh(), spec.at(a).mesh(), pts)
 
 
-def test_empty_wedges_from_the_tiles_are_the_whole_clouds(client):
+@pytest.mark.parametrize("name", ["jittered_grid", "sparse"])
+def test_empty_wedges_from_the_tiles_are_the_whole_clouds(client, name):
     """The mechanism itself: for every half-edge at an edge of more than two faces, the face
     that closes its empty wedge, walked in the owning tile's cells, is the one walked in the
-    whole cloud's (hull edges included: there the outside counts as one empty wedge)."""
-    pts = jittered_grid(6, seed=5)
+    whole cloud's (hull edges included: there the outside counts as one empty wedge).
+
+    The jittered grid has crowded edges everywhere: its tiles triangulate all their points
+    again (and keep the cells); the uniform cloud at 1.3 mean spacings has a few dozen: its
+    tiles triangulate only their points near them (``worker._cells_round``)."""
+    if name == "sparse":
+        pts, alpha_max, alphas, tiles = random_cloud(20000, seed=0), 0.048, (0.048,), (2, 1, 1)
+    else:
+        pts, alpha_max, alphas, tiles = jittered_grid(6, seed=5), 0.9, (0.75, 0.9), (3, 2, 2)
     spec = AlphaSpectrum(pts, backend="cgal")
-    with TiledAlphaSpectrum(pts, 0.9, tiles=(3, 2, 2), client=client) as ts:
-        for a in (0.75, 0.9):
+    with TiledAlphaSpectrum(pts, alpha_max, tiles=tiles, client=client) as ts:
+        for a in alphas:
             faces, cells, twin = _monolithic_faces(spec, a)
             ref = _crowded_pairs(faces, twin)
             assert len(ref) > 20  # crowded edges there are
@@ -175,6 +183,12 @@ def test_empty_wedges_from_the_tiles_are_the_whole_clouds(client):
             tcells = np.array([cell_of[t] for t in map(tuple, tf.tolist())])
             got = _crowded_pairs(tf, ts.at(a)._empty_twins(tf, tcells))
             assert got == ref
+            # the tiles that walked them kept all their cells, or triangulated a few points
+            owners = np.unique(ts.grid.core_tile(pts[[min(e[1], e[2]) for e in ref]]))
+            kept = {(worker.tile_dir(ts.workdir, k) / "tv.npy").exists() for k in owners}
+            assert kept == {name == "jittered_grid"}
+        if name == "sparse":
+            assert_same_mesh(ts.at(alphas[0]).mesh(), spec.at(alphas[0]).mesh(), pts)
 
 
 def test_split_does_not_depend_on_the_order_of_the_faces():

@@ -659,7 +659,8 @@ class TiledAlphaShape:
             rows[int(k)] = sel
             per[int(k)] = (np.c_[a[sel], b[sel], third[sel], w[sel]],)
         got = sp._run.map("empty wedges", worker.empty_twins_tile, sorted(per),
-                          str(sp.workdir), self.alpha, per_tile=per)
+                          str(sp.workdir), self.alpha, sp.alpha_max, sp.grid.halo,
+                          per_tile=per)
         y = np.empty(len(h), dtype=np.int64)
         for k, sel in rows.items():
             y[sel] = got[k]

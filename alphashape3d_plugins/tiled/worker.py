@@ -613,8 +613,62 @@ def _rows_of(table: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.in
     return np.where(hit, order[pos] if len(order) else -1, -1)
 
 
-def empty_twins_tile(workdir: str, k: int, alpha: float, wedges: NDArray[np.int64]
-                     ) -> NDArray[np.int64]:
+#: Past this fraction of a tile's points near its crowded edges, the walks use all its cells
+#: (triangulated once and kept, as for ``contains``) rather than a triangulation of those
+#: points alone.
+NEAR_FRACTION = 0.5
+
+
+def _near(pts: NDArray[np.float64], centres: NDArray[np.float64], h: float
+          ) -> NDArray[np.bool_]:
+    """Mask of the points ``pts`` that may lie within ``h`` of some centre in every axis (a
+    superset: the points in the 27 cells of side ``h`` round each centre's cell)."""
+    lo = pts.min(axis=0)
+    cell = np.floor((pts - lo) / h).astype(np.int64) + 1
+    ccell = np.floor((centres - lo) / h).astype(np.int64) + 1
+    off = np.stack(np.meshgrid(*[np.arange(-1, 2)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    dims = np.maximum(cell.max(axis=0), ccell.max(axis=0)) + 2
+
+    def key(c: NDArray[np.int64]) -> NDArray[np.int64]:
+        return (c[..., 0] * dims[1] + c[..., 1]) * dims[2] + c[..., 2]
+
+    marked = np.unique(key(np.clip(ccell[:, None, :] + off, 0, dims - 1)))
+    return np.isin(key(cell), marked)
+
+
+def _cells_round(d: Path, pts: NDArray[np.float64], m: int, centres: NDArray[np.int64],
+                 alpha_max: float, halo: float
+                 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
+                            NDArray[np.float64]]:
+    """(rows, cells, neighbours, radii) of a triangulation holding every cell of the tile
+    round its points ``centres``: all the tile's cells when it has them (or when most of its
+    points are near the centres: then triangulated and kept, :func:`_cells`), else the
+    cells of its points within ``halo`` of a centre, plus new sentinels; ``rows`` maps the
+    cells' vertex numbers to the tile's rows (sentinels: -1).
+
+    The same cells round the centres, in the radius range that matters: the tile holds every
+    point of the cloud within ``halo`` (>= 2 alpha_max) of a core point, so does the subset,
+    and a cell with a centre as vertex and radius <= alpha_max has its ball within
+    2 alpha_max of it: such a cell is a Delaunay cell of the subset exactly when it is one of
+    the cloud (the tile's own argument, docs/scale.md); the points keep their order and
+    coordinates, so the radii have the same bits."""
+    real = pts[:m]
+    full = all((d / f"{n}.npy").exists() for n in ("tv", "tn", "trho"))
+    keep = None if full else _near(real, real[centres], halo)
+    if full or keep is None or np.count_nonzero(keep) > NEAR_FRACTION * m:
+        tv, tn, trho = _cells(d, pts)
+        return np.r_[np.arange(m), np.full(len(pts) - m, -1)], tv, tn, trho
+    sub = np.flatnonzero(keep)
+    spts = np.ascontiguousarray(np.r_[real[sub], sentinels(real[sub], alpha_max)])
+    t = _kernel().spectrum(spts, parallel=False)
+    tv = np.ascontiguousarray(t["tetra_vertices"], dtype=np.int64)
+    tn = np.ascontiguousarray(t["tetra_neighbors"], dtype=np.int64)
+    trho = np.array(t["tetra_rho"])
+    return np.r_[sub, np.full(8, -1)], tv, tn, trho
+
+
+def empty_twins_tile(workdir: str, k: int, alpha: float, alpha_max: float, halo: float,
+                     wedges: NDArray[np.int64]) -> NDArray[np.int64]:
     """Where each empty wedge ends, round edges that tile ``k`` owns, from its own cells.
 
     ``wedges`` (m, 4), global ids ``(a, b, x, w)``: a boundary face ``(a, b, x)`` of the
@@ -631,19 +685,26 @@ def empty_twins_tile(workdir: str, k: int, alpha: float, wedges: NDArray[np.int6
     of a triangulation round an edge are in the order of their angle about it, so the first
     solid one reached in the tile is the first one in the whole cloud, where the outside of
     the hull counts as one empty wedge (the sentinels put every real edge inside the tile).
+    The cells are the tile's, or those of its points near the edges (:func:`_cells_round`).
     """
     d = tile_dir(workdir, k)
     pts, ids = _load(d, "pts", "ids")
-    tv, tn, trho = _cells(d, pts)
     q = np.asarray(wedges, dtype=np.int64).reshape(-1, 4)
     if not len(q):
         return np.zeros(0, dtype=np.int64)
-    loc = np.minimum(np.searchsorted(ids, q), max(len(ids) - 1, 0))
-    if not len(ids) or not (ids[loc] == q).all():
+    m = len(ids)
+    loc = np.minimum(np.searchsorted(ids, q), max(m - 1, 0))
+    if not m or not (ids[loc] == q).all():
         raise RuntimeError(f"tile {k}: a wedge has a vertex the tile does not hold")
+    rows, tv, tn, trho = _cells_round(d, pts, m, np.unique(loc[:, 0]), alpha_max, halo)
+    back = np.full(m, -1, dtype=np.int64)  # tile row -> vertex of the cells
+    back[rows[rows >= 0]] = np.flatnonzero(rows >= 0)
+    loc = back[loc]
+    if (loc < 0).any():
+        raise RuntimeError(f"tile {k}: a wedge's vertex is not near its edge")
     a, b, x, w = loc.T
     # the solid cell of each face, among the cells at the edges' first vertices
-    mark = np.zeros(len(pts), dtype=bool)
+    mark = np.zeros(len(rows), dtype=bool)
     mark[a] = True
     cand = np.flatnonzero(mark[tv].any(axis=1))
     found = _rows_of(np.sort(tv[cand], axis=1), np.sort(loc, axis=1))
@@ -662,16 +723,18 @@ def empty_twins_tile(workdir: str, k: int, alpha: float, wedges: NDArray[np.int6
             break
         if (c < 0).any() or solid[c].any():
             raise RuntimeError(f"tile {k}: a walk round an edge left the tile's cells")
-        rows = tv[c]
-        nxt = tn[c, _column(rows, p)]  # across the face (a, b, y) away from p
-        y = rows.sum(axis=1) - a[idx] - b[idx] - p
+        cr = tv[c]
+        nxt = tn[c, _column(cr, p)]  # across the face (a, b, y) away from p
+        y = cr.sum(axis=1) - a[idx] - b[idx] - p
         stop = (nxt >= 0) & solid[np.maximum(nxt, 0)]
         out[idx[stop]] = y[stop]
         go = ~stop
         idx, c, p = idx[go], nxt[go], y[go]
     else:
         raise RuntimeError(f"tile {k}: a walk round an edge did not close")
-    return ids[out]
+    if (rows[out] < 0).any():
+        raise RuntimeError(f"tile {k}: an empty wedge ends at a sentinel")
+    return ids[rows[out]]
 
 
 def _column(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
