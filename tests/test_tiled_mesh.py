@@ -138,6 +138,8 @@ CASES = {  # cloud, alpha_max, alphas (each has edges of four or more faces at e
     "random": (lambda: random_cloud(1500, seed=2), 0.09, (0.07, 0.09)),
     "duplicates": (duplicates_cloud, 0.08, (0.05, 0.08)),
     "thinned_grid": (lambda: thinned_grid(6, seed=0), 0.9, (0.87,)),
+    # few holes: most tiles triangulate only their points near the crowded edges again
+    "holed_grid": (lambda: thinned_grid(12, seed=1, keep=0.93), 0.9, (0.87,)),
     "on_planes": (on_planes_cloud, 0.07, (0.05,)),
 }
 
@@ -145,7 +147,7 @@ CASES = {  # cloud, alpha_max, alphas (each has edges of four or more faces at e
 @pytest.mark.parametrize("name, tiles", [
     ("jittered_grid", (1, 1, 1)), ("jittered_grid", (4, 4, 4)), ("clustered", (2, 3, 4)),
     ("random", (4, 2, 1)), ("duplicates", (2, 2, 2)), ("thinned_grid", (5, 1, 1)),
-    ("on_planes", (3, 1, 2)),
+    ("on_planes", (3, 1, 2)), ("holed_grid", (11, 1, 1)),
 ])
 def test_manifold_mesh_equals_monolithic(client, name, tiles):
     make, alpha_max, alphas = CASES[name]

@@ -14,6 +14,10 @@ tetrahedra with radius <= alpha_max, all the tile's cells (for point location), 
 point its vertex interval. Interval ends above alpha_max and the top end of hull simplices
 are stored as ``inf`` ("above alpha_max"): they are not decided locally, and no state at an
 alpha <= alpha_max depends on them (docs/scale.md).
+
+For the manifold mesh, the tile that owns an edge of more than two boundary faces walks the
+empty wedges round it in its own cells (:func:`empty_twins_tile`): the one thing the repair
+reads from the cells outside the shape.
 """
 
 from __future__ import annotations
