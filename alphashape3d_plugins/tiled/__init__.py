@@ -695,7 +695,15 @@ class TiledAlphaShape:
         comp = self.components
         if manifold and len(faces):
             tets = self.tetrahedra
-            cells = np.ascontiguousarray(tets.vertices[tets.state == INTERIOR], dtype=np.int64)
+            cells = tets.vertices[tets.state == INTERIOR]
+            # Only the solid cells with two vertices on the mesh: the solid cell of every face
+            # and every solid cell round a mesh edge, which is all the repair's walks visit
+            # (they go round mesh edges); a neighbour dropped reads as -1, where the walk
+            # would not have gone. 6% of the solid cells at 2e5 uniform points, alpha 1.5
+            # spacings (77 535 of 1 308 778), and cell_neighbors sorts 4 rows per cell.
+            on = np.zeros(self.spectrum.n_points, dtype=bool)
+            on[faces.ravel()] = True
+            cells = np.ascontiguousarray(cells[on[cells].sum(axis=1) >= 2], dtype=np.int64)
             neighbors = cell_neighbors(cells)
             solid = np.ones(len(cells), dtype=bool)
             tri, tri_cells, _ = cell_boundary(cells, neighbors, solid)
