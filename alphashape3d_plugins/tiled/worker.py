@@ -14,6 +14,10 @@ tetrahedra with radius <= alpha_max, all the tile's cells (for point location), 
 point its vertex interval. Interval ends above alpha_max and the top end of hull simplices
 are stored as ``inf`` ("above alpha_max"): they are not decided locally, and no state at an
 alpha <= alpha_max depends on them (docs/scale.md).
+
+For the manifold mesh, the tile that owns an edge of more than two boundary faces walks the
+empty wedges round it in its own cells (:func:`empty_twins_tile`): the one thing the repair
+reads from the cells outside the shape.
 """
 
 from __future__ import annotations
@@ -43,7 +47,7 @@ from ..tables import (
 from .partition import TileGrid, part_dir, tile_parts
 
 __all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
-           "ply_tile"]
+           "empty_twins_tile", "ply_tile"]
 
 _INF = np.inf
 
@@ -599,6 +603,150 @@ def contains_tile(workdir: str, k: int, alpha: float, queries: NDArray[np.float6
             np.logical_or.at(good, qi_a, hit)
             res[check] = good
     return res
+
+
+def _rows_of(table: NDArray[np.int64], rows: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Index in ``table`` (k, 4) of every row of ``rows`` (m, 4), both with sorted rows;
+    -1 where a row is absent (a merge of the two lexicographic orders by search)."""
+    view = np.dtype([(f"c{j}", np.int64) for j in range(4)])
+    order = np.lexsort(table.T[::-1])
+    key = np.ascontiguousarray(table[order], dtype=np.int64).view(view).ravel()
+    want = np.ascontiguousarray(rows, dtype=np.int64).view(view).ravel()
+    pos = np.minimum(np.searchsorted(key, want), max(len(key) - 1, 0))
+    hit = key[pos] == want if len(key) else np.zeros(len(want), dtype=bool)
+    return np.where(hit, order[pos] if len(order) else -1, -1)
+
+
+#: Past this fraction of a tile's points near its crowded edges, the walks use all its cells
+#: (triangulated once and kept, as for ``contains``) rather than a triangulation of those
+#: points alone.
+NEAR_FRACTION = 0.5
+
+
+def _near(pts: NDArray[np.float64], centres: NDArray[np.float64], h: float
+          ) -> NDArray[np.bool_]:
+    """Mask of the points ``pts`` that may lie within ``h`` of some centre in every axis (a
+    superset: the points in the 27 cells of side ``h`` round each centre's cell)."""
+    lo = pts.min(axis=0)
+    cell = np.floor((pts - lo) / h).astype(np.int64) + 1
+    ccell = np.floor((centres - lo) / h).astype(np.int64) + 1
+    off = np.stack(np.meshgrid(*[np.arange(-1, 2)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    dims = np.maximum(cell.max(axis=0), ccell.max(axis=0)) + 2
+
+    def key(c: NDArray[np.int64]) -> NDArray[np.int64]:
+        return (c[..., 0] * dims[1] + c[..., 1]) * dims[2] + c[..., 2]
+
+    marked = np.unique(key(np.clip(ccell[:, None, :] + off, 0, dims - 1)))
+    return np.isin(key(cell), marked)
+
+
+def _cells_round(d: Path, pts: NDArray[np.float64], m: int, centres: NDArray[np.int64],
+                 alpha_max: float, halo: float
+                 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
+                            NDArray[np.float64]]:
+    """(rows, cells, neighbours, radii) of a triangulation holding every cell of the tile
+    round its points ``centres``: all the tile's cells when it has them (or when most of its
+    points are near the centres: then triangulated and kept, :func:`_cells`), else the
+    cells of its points within ``halo`` of a centre, plus new sentinels; ``rows`` maps the
+    cells' vertex numbers to the tile's rows (sentinels: -1).
+
+    The same cells round the centres, in the radius range that matters: the tile holds every
+    point of the cloud within ``halo`` (>= 2 alpha_max) of a core point, so does the subset,
+    and a cell with a centre as vertex and radius <= alpha_max has its ball within
+    2 alpha_max of it: such a cell is a Delaunay cell of the subset exactly when it is one of
+    the cloud (the tile's own argument, docs/scale.md); the points keep their order and
+    coordinates, so the radii have the same bits."""
+    real = pts[:m]
+    full = all((d / f"{n}.npy").exists() for n in ("tv", "tn", "trho"))
+    keep = None if full else _near(real, real[centres], halo)
+    if full or keep is None or np.count_nonzero(keep) > NEAR_FRACTION * m:
+        tv, tn, trho = _cells(d, pts)
+        return np.r_[np.arange(m), np.full(len(pts) - m, -1)], tv, tn, trho
+    sub = np.flatnonzero(keep)
+    spts = np.ascontiguousarray(np.r_[real[sub], sentinels(real[sub], alpha_max)])
+    t = _kernel().spectrum(spts, parallel=False)
+    tv = np.ascontiguousarray(t["tetra_vertices"], dtype=np.int64)
+    tn = np.ascontiguousarray(t["tetra_neighbors"], dtype=np.int64)
+    trho = np.array(t["tetra_rho"])
+    return np.r_[sub, np.full(8, -1)], tv, tn, trho
+
+
+def empty_twins_tile(workdir: str, k: int, alpha: float, alpha_max: float, halo: float,
+                     wedges: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Where each empty wedge ends, round edges that tile ``k`` owns, from its own cells.
+
+    ``wedges`` (m, 4), global ids ``(a, b, x, w)``: a boundary face ``(a, b, x)`` of the
+    shape at ``alpha``, whose solid cell is ``(a, b, x, w)``, and its edge ``(a, b)``, whose
+    smaller vertex ``a`` is in the tile's core. Returns, per row, the third vertex ``y`` of
+    the boundary face that closes the empty wedge beyond ``(a, b, x)``: the walk round the
+    edge from the face, away from ``w``, through cells outside the shape (radius not below
+    ``alpha``), stops before the first solid one; ``(a, b, y)`` is the face between them
+    (:func:`~alphashape3d_plugins.manifold.empty_twins` in one process).
+
+    Exact: the solid cells round the edge (radius < alpha <= alpha_max, a core vertex) are
+    the cloud's, and every cell of the tile round the edge that is not solid is outside the
+    shape (a spurious cell, or one of a sentinel, has a radius above alpha_max); the cells
+    of a triangulation round an edge are in the order of their angle about it, so the first
+    solid one reached in the tile is the first one in the whole cloud, where the outside of
+    the hull counts as one empty wedge (the sentinels put every real edge inside the tile).
+    The cells are the tile's, or those of its points near the edges (:func:`_cells_round`).
+    """
+    d = tile_dir(workdir, k)
+    pts, ids = _load(d, "pts", "ids")
+    q = np.asarray(wedges, dtype=np.int64).reshape(-1, 4)
+    if not len(q):
+        return np.zeros(0, dtype=np.int64)
+    m = len(ids)
+    loc = np.minimum(np.searchsorted(ids, q), max(m - 1, 0))
+    if not m or not (ids[loc] == q).all():
+        raise RuntimeError(f"tile {k}: a wedge has a vertex the tile does not hold")
+    rows, tv, tn, trho = _cells_round(d, pts, m, np.unique(loc[:, 0]), alpha_max, halo)
+    back = np.full(m, -1, dtype=np.int64)  # tile row -> vertex of the cells
+    back[rows[rows >= 0]] = np.flatnonzero(rows >= 0)
+    loc = back[loc]
+    if (loc < 0).any():
+        raise RuntimeError(f"tile {k}: a wedge's vertex is not near its edge")
+    a, b, x, w = loc.T
+    # the solid cell of each face, among the cells at the edges' first vertices
+    mark = np.zeros(len(rows), dtype=bool)
+    mark[a] = True
+    cand = np.flatnonzero(mark[tv].any(axis=1))
+    found = _rows_of(np.sort(tv[cand], axis=1), np.sort(loc, axis=1))
+    if (found < 0).any():
+        raise RuntimeError(f"tile {k}: a boundary face's solid cell is not a cell of the tile")
+    s = cand[found]
+    solid = trho < alpha  # INTERIOR at alpha (classify_tetrahedra)
+    if not solid[s].all():
+        raise RuntimeError(f"tile {k}: a boundary face's solid cell is outside the shape")
+    c = tn[s, _column(tv[s], w)]  # the cell beyond the face
+    p = x
+    out = np.full(len(q), -1, dtype=np.int64)
+    idx = np.arange(len(q))
+    for _ in range(1 << 16):  # MAX_CYCLE of the repair: a longer walk is a broken table
+        if not len(idx):
+            break
+        if (c < 0).any() or solid[c].any():
+            raise RuntimeError(f"tile {k}: a walk round an edge left the tile's cells")
+        cr = tv[c]
+        nxt = tn[c, _column(cr, p)]  # across the face (a, b, y) away from p
+        y = cr.sum(axis=1) - a[idx] - b[idx] - p
+        stop = (nxt >= 0) & solid[np.maximum(nxt, 0)]
+        out[idx[stop]] = y[stop]
+        go = ~stop
+        idx, c, p = idx[go], nxt[go], y[go]
+    else:
+        raise RuntimeError(f"tile {k}: a walk round an edge did not close")
+    if (rows[out] < 0).any():
+        raise RuntimeError(f"tile {k}: an empty wedge ends at a sentinel")
+    return ids[rows[out]]
+
+
+def _column(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Column of ``v`` in each row of ``rows`` (k, 4); it must occur."""
+    hit = rows == np.asarray(v)[:, None]
+    if not hit.any(axis=1).all():
+        raise RuntimeError("a vertex is not in its cell")
+    return np.argmax(hit, axis=1)
 
 
 #: One PLY vertex record of the tiled writer: coordinates and the row in the input cloud.
