@@ -11,9 +11,10 @@ the tile's hull; any simplex with a sentinel has a radius far above ``alpha_max`
 never reach the tables kept. Kept: every triangle and edge with a vertex in the core box and
 entry value <= alpha_max (the others are EXTERIOR at every allowed alpha), the owned
 tetrahedra with radius <= alpha_max, and per core point its vertex interval. All the tile's
-cells are not kept by the build: the first ``contains`` (point location) or manifold mesh
-that needs them triangulates the tile's points again (the same kernel on the same points
-gives the same cells) and keeps them in the tile's folder. Interval ends above alpha_max and the top end of hull simplices
+cells are not kept by the build: the first ``contains`` (point location) triangulates the
+tile's points again (the same kernel on the same points gives the same cells) and keeps them
+in the tile's folder; the manifold mesh uses them, or triangulates only the points near its
+crowded edges when those are few (:func:`empty_twins_tile`). Interval ends above alpha_max and the top end of hull simplices
 are stored as ``inf`` ("above alpha_max"): they are not decided locally, and no state at an
 alpha <= alpha_max depends on them (docs/scale.md).
 
