@@ -39,12 +39,15 @@ from .delaunay import label_components
 from .mesh import half_edges
 from .util.arrays import flat_index
 
-__all__ = ["solid_twins", "empty_twins", "fan_labels", "split_nonmanifold"]
+__all__ = ["solid_twins", "empty_twins", "fan_labels", "round_step", "split_nonmanifold"]
 
 log = logging.getLogger(__name__)
 
 #: Safety bound on the number of cells around one edge (a walk of more steps is a broken table).
 MAX_CYCLE = 1 << 16
+
+#: Repair rounds at most (manifold.hpp kMaxRounds).
+MAX_ROUNDS = 96
 
 
 def _kernel_repair() -> Any:
@@ -475,6 +478,55 @@ def _pairs_numpy(fc: _Faces, faces: NDArray[np.int64], n_vertices: int
     return twin, fan_labels(faces, twin), groups, int(lost)
 
 
+def _repair_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.integer],
+                   cells: NDArray[np.integer], neighbors: NDArray[np.integer],
+                   solid: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]] | None:
+    """:func:`split_nonmanifold` by the kernel's one call (``manifold_repair``: the pairing,
+    the rounds, the numbering); None without it, when it refuses the tables (an index out of
+    range) or when they are not a consistent complex (then the passes one by one, with the
+    numpy rounds, decide: the same result where both run, tests/test_mesh_kernel.py)."""
+    if kernel is None or not hasattr(kernel, "manifold_repair"):
+        return None
+    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
+    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    try:
+        done = kernel.manifold_repair(fs, fcell, cs, nb, np.ascontiguousarray(solid, dtype=bool))
+    except ValueError:
+        return None
+    if done is None:
+        return None
+    new_faces, vertex, rounds, left, lost = done
+    if lost:
+        log.warning("%d half-edges found no consistent partner around their edge", lost)
+    if left:
+        log.warning("%d edges keep more than two faces after the repair", left)
+    log.debug("manifold repair: %d rounds", rounds)
+    return np.asarray(new_faces), np.asarray(vertex)
+
+
+def round_step(rnd: int, edges: NDArray[np.int64]) -> NDArray[np.int64]:
+    """How far the matching choice of each crowded edge moves in repair round ``rnd``.
+
+    ``edges`` are the edges' ids (their rank among all edges of the faces). Rounds 0 and 1
+    step every edge by 1 (the empty-wedge rotation, which settles nearly all); later rounds
+    by ``1 + splitmix64((rnd << 40) + edge) % (2**20 - 1)``, a counter-based hash: edges whose
+    re-pairings interact no longer step in lockstep (a deterministic +1 cycled at 1e6 points:
+    two edges of six faces and two of four, period five), and the step depends on nothing
+    but the round and the edge, so the kernel (``manifold.hpp`` ``round_step``) draws the same
+    steps in any order. (It replaced draws from numpy's seeded generator, which only numpy
+    could reproduce.)
+    """
+    with np.errstate(over="ignore"):
+        z = (np.uint64(rnd) << np.uint64(40)) + np.asarray(edges).astype(np.uint64)
+        z = z + np.uint64(0x9E3779B97F4A7C15)
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        z = z ^ (z >> np.uint64(31))
+    if rnd < 2:
+        return np.ones(len(z), dtype=np.int64)
+    return 1 + (z % np.uint64((1 << 20) - 1)).astype(np.int64)
+
+
 def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.integer],
                   cells: NDArray[np.integer], neighbors: NDArray[np.integer],
                   solid: NDArray[np.bool_]
@@ -544,6 +596,9 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         return faces.reshape(0, 3), np.zeros(0, dtype=np.int64)
     n_vertices = int(faces.max()) + 1
     kernel = _kernel_repair()
+    whole = _repair_kernel(kernel, faces, face_cell, cells, neighbors, solid)
+    if whole is not None:
+        return whole
     paired = _pairs_kernel(kernel, faces, face_cell, cells, neighbors, solid)
     empty: Callable[[NDArray[np.int64]], NDArray[np.int64]]
     first_bad: NDArray[np.int64] | None = None
@@ -567,12 +622,11 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     check = groups
     src_of = faces.ravel()
     group_ends: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None
-    # Re-pairings at nearby edges interact (they share vertices): a deterministic stepping of
-    # every bad edge's matching can cycle in lockstep (measured at 1e6 points: two edges of
-    # six faces and two of four, period five), so after the first step (the empty-wedge
-    # rotation, which settles nearly all) the next matching is drawn at random (seeded).
-    rng = np.random.default_rng(0)
-    for rnd in range(96):
+    # Re-pairings at nearby edges interact (they share vertices): a stepping of every bad
+    # edge's matching by the same amount can cycle in lockstep, so after the first step (the
+    # empty-wedge rotation, which settles nearly all) the step is a hash of round and edge
+    # (round_step; the kernel's rounds use the same).
+    for rnd in range(MAX_ROUNDS):
         if rnd == 0 and first_bad is not None:
             bad = first_bad  # the kernel's, on the same twin, lab and groups
         else:
@@ -601,10 +655,7 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             check_near = (groups[0][near], groups[1][near])
             nf0, nk0 = np.divmod(check_near[0], 3)
             near_ends = (src_of[check_near[0]], faces[nf0, (nk0 + 1) % 3])
-        if rnd < 2:
-            choice[bad] += 1
-        else:
-            choice[bad] += rng.integers(1, 1 << 20, len(bad))
+        choice[bad] += round_step(rnd, bad)
         hs, ug, order, start, size = cyc
         # Re-match the bad edges only: every other edge of ``seen`` keeps the matching of its
         # choice, which it has already (the solid pairing is choice 0; an edge's half-edges

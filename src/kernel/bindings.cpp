@@ -828,6 +828,27 @@ nb::tuple manifold_pairs_py(In<J, -1, 3> faces, In<J, -1> face_cell, In<I, -1, 4
 }
 
 template <class I, class J>
+nb::object manifold_repair_py(In<J, -1, 3> faces, In<J, -1> face_cell, In<I, -1, 4> cells,
+                              In<I, -1, 4> neighbors, In<bool, -1> solid) {
+  check_repair_tables(faces, face_cell, cells, neighbors, solid);
+  const std::int64_t nf = std::int64_t(faces.shape(0)), nt = std::int64_t(cells.shape(0));
+  Buf<std::int64_t> new_faces(std::size_t(nf), 3);
+  std::vector<std::int64_t> vertex;
+  std::int64_t rounds = 0, left = 0, lost = 0;
+  bool ok;
+  {
+    nb::gil_scoped_release release;
+    Buf<std::int8_t> local(std::size_t(nf), 0);
+    Zeroed32 map(std::size_t(4 * nt));
+    const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
+                                 neighbors.data(), nt, solid.data(), local.data(), map.p, true);
+    ok = repair::repair_mesh(fc, new_faces.data(), vertex, rounds, left, lost);
+  }
+  if (!ok) return nb::none();
+  return nb::make_tuple(to_numpy(new_faces), vector_to_numpy(vertex), rounds, left, lost);
+}
+
+template <class I, class J>
 NpArray<std::int64_t> manifold_empty_twins_py(In<J, -1, 3> faces, In<J, -1> face_cell,
                                               In<I, -1, 4> cells, In<I, -1, 4> neighbors,
                                               In<bool, -1> solid, In<std::int8_t, -1> local,
@@ -891,13 +912,18 @@ nb::tuple outward_faces_py(In<std::int64_t, -1> rows, In<I, -1, 3> tri_vertices,
 }
 
 template <class I, class J>
-void def_repair(nb::module_& m, const char* doc_pairs, const char* doc_empty) {
+void def_repair(nb::module_& m, const char* doc_pairs, const char* doc_empty,
+                const char* doc_repair) {
   if (doc_pairs) {
     m.def("manifold_pairs", &manifold_pairs_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
           "neighbors"_a, "solid"_a, doc_pairs);
     m.def("manifold_empty_twins", &manifold_empty_twins_py<I, J>, "faces"_a, "face_cell"_a,
           "cells"_a, "neighbors"_a, "solid"_a, "local"_a, "map"_a, "h"_a, doc_empty);
+    m.def("manifold_repair", &manifold_repair_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
+          "neighbors"_a, "solid"_a, doc_repair);
   } else {
+    m.def("manifold_repair", &manifold_repair_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
+          "neighbors"_a, "solid"_a);
     m.def("manifold_pairs", &manifold_pairs_py<I, J>, "faces"_a, "face_cell"_a, "cells"_a,
           "neighbors"_a, "solid"_a);
     m.def("manifold_empty_twins", &manifold_empty_twins_py<I, J>, "faces"_a, "face_cell"_a,
@@ -937,10 +963,26 @@ RuntimeError
 ``manifold_pairs`` returned them for these tables, other arguments as ``manifold_pairs``.
 Releases the GIL.
 )doc";
-  def_repair<std::int64_t, std::int64_t>(m, doc_pairs, doc_empty);
-  def_repair<std::int64_t, std::int32_t>(m, nullptr, nullptr);
-  def_repair<std::int32_t, std::int64_t>(m, nullptr, nullptr);
-  def_repair<std::int32_t, std::int32_t>(m, nullptr, nullptr);
+  const char* doc_repair = R"doc(manifold.split_nonmanifold in one pass: the pairing of
+``manifold_pairs``, the repair rounds (with manifold.round_step, as the numpy rounds) and the
+numbering of ``manifold_number_copies``. Arguments as ``manifold_pairs``. Returns
+``(new_faces, vertex, rounds, left, lost)``: (F, 3) int64 the faces on the vertex copies,
+(V,) int64 the input vertex of each copy, the rounds run, the edges still crowded after them,
+the half-edges without a consistent partner; or None on a table that is not a consistent
+complex (fans that are not a permutation or leave their vertex, walks that leave their edge):
+then the passes one by one with numpy's rounds decide. Releases the GIL.
+
+Raises
+------
+ValueError
+    Mismatched lengths or an index out of range (the caller then runs the numpy code).
+RuntimeError
+    A walk around an edge that does not close (an inconsistent neighbour table).
+)doc";
+  def_repair<std::int64_t, std::int64_t>(m, doc_pairs, doc_empty, doc_repair);
+  def_repair<std::int64_t, std::int32_t>(m, nullptr, nullptr, nullptr);
+  def_repair<std::int32_t, std::int64_t>(m, nullptr, nullptr, nullptr);
+  def_repair<std::int32_t, std::int32_t>(m, nullptr, nullptr, nullptr);
   m.def("manifold_number_copies", &manifold_number_copies_py<std::int64_t>, "faces"_a, "lab"_a,
         R"doc(The end of manifold.split_nonmanifold: one new vertex per fan (``lab`` (3 F,)
 int64, every corner's fan root), numbered by input vertex, then by first corner. Returns

@@ -14,6 +14,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -256,7 +257,8 @@ std::int64_t vertex_count(const J* faces, std::int64_t nh) {
 template <class I, class J>
 bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
                      std::vector<std::int64_t>& group_h, std::vector<std::int64_t>& group_id,
-                     std::vector<std::int64_t>& crowded, std::int64_t& lost) {
+                     std::vector<std::int64_t>& crowded, std::int64_t& lost,
+                     bool* at_vertex = nullptr) {
   const std::int64_t nh = 3 * fc.nf;
   const J* faces = fc.faces;
   const std::int64_t nv = vertex_count(faces, nh);
@@ -296,14 +298,18 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
     }
   }
   for (std::int64_t c = 0; c < nh; ++c) lab[c] = -1;
+  bool same_vertex = true;  // every fan stays at its vertex
   for (std::int64_t c = 0; c < nh; ++c) {
     if (lab[c] >= 0) continue;
+    const J vc = faces[c];
     std::int64_t d = c;
     do {
       lab[d] = c;
+      same_vertex &= faces[d] == vc;
       d = next(d);
     } while (d != c);
   }
+  if (at_vertex) *at_vertex = same_vertex;
   // manifold._crowded on every group: the edges whose pairs (one half-edge h < twin[h] each)
   // still join the same two vertex copies, ascending.
   std::vector<std::pair<std::int64_t, std::int64_t>> ends;
@@ -361,6 +367,303 @@ bool number_copies(const J* faces, std::int64_t nf, const std::int64_t* lab,
     new_faces[c] = new_faces[r];
   }
   return true;
+}
+
+// ---- The repair rounds (manifold.split_nonmanifold's loop), compiled --------------------------
+//
+// After the solid-wedge pairing, an edge is *crowded* when two of its pairs still join the same
+// two vertex copies (manifold._crowded).  Each round re-matches every crowded edge's faces in
+// their cyclic order around the edge by the next non-crossing matching of its *choice* counter
+// (manifold._match), relabels the fans through the re-paired corners and checks the edges at
+// the vertices it touched.  The step of an edge's choice in round r (manifold.round_step, the
+// same in numpy) is 1 in rounds 0 and 1 (the empty-wedge rotation, which settles nearly all)
+// and afterwards 1 + splitmix64((r << 40) + edge id) mod (2**20 - 1): a counter-based hash, so
+// that edges that interact do not step in lockstep (a deterministic +1 for all cycled at 1e6
+// points) and the kernel and numpy draw the same steps whatever order they visit edges in.
+
+// splitmix64's output function (Steele, Lea, Flood 2014; Vigna's reference constants).
+inline std::uint64_t splitmix64(std::uint64_t x) {
+  std::uint64_t z = x + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// manifold.round_step: how far the choice of edge `gid` (its rank among all edges) moves in
+// round `rnd`.
+inline std::int64_t round_step(std::int64_t rnd, std::int64_t gid) {
+  if (rnd < 2) return 1;
+  const std::uint64_t r = splitmix64((std::uint64_t(rnd) << 40) + std::uint64_t(gid));
+  return 1 + std::int64_t(r % ((std::uint64_t(1) << 20) - 1));
+}
+
+// manifold._matchings: every non-crossing perfect matching of n points on a circle as a
+// partner table, the two rotations first, then the others in the order of the recursion
+// (point 0 with 1, 3, 5, ...; inside, then outside).  Tabulated for n = 4 .. 12.
+constexpr int kMaxTabulated = 12;
+
+inline void matchings_rec(const std::vector<int>& pts,
+                          std::vector<std::vector<std::pair<int, int>>>& out) {
+  if (pts.empty()) {
+    out.emplace_back();
+    return;
+  }
+  for (std::size_t j = 1; j < pts.size(); j += 2) {
+    std::vector<std::vector<std::pair<int, int>>> inner, outer;
+    matchings_rec(std::vector<int>(pts.begin() + 1, pts.begin() + std::ptrdiff_t(j)), inner);
+    matchings_rec(std::vector<int>(pts.begin() + std::ptrdiff_t(j) + 1, pts.end()), outer);
+    for (const auto& a : inner)
+      for (const auto& b : outer) {
+        std::vector<std::pair<int, int>> m{{pts[0], pts[j]}};
+        m.insert(m.end(), a.begin(), a.end());
+        m.insert(m.end(), b.begin(), b.end());
+        out.push_back(std::move(m));
+      }
+  }
+}
+
+inline std::vector<std::vector<int>> make_matchings(int n) {
+  std::vector<int> pts(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) pts[std::size_t(i)] = i;
+  std::vector<std::vector<std::pair<int, int>>> all;
+  matchings_rec(pts, all);
+  std::vector<std::vector<int>> out(2, std::vector<int>(static_cast<std::size_t>(n)));
+  for (int i = 0; i < n; ++i) {
+    out[0][std::size_t(i)] = i % 2 == 0 ? i + 1 : i - 1;
+    out[1][std::size_t(i)] = i % 2 == 0 ? (i + n - 1) % n : (i + 1) % n;
+  }
+  for (const auto& m : all) {
+    std::vector<int> t(static_cast<std::size_t>(n));
+    for (const auto& p : m) {
+      t[std::size_t(p.first)] = p.second;
+      t[std::size_t(p.second)] = p.first;
+    }
+    if (t != out[0] && t != out[1]) out.push_back(std::move(t));
+  }
+  return out;
+}
+
+inline const std::vector<std::vector<int>>& matchings(int n) {
+  static const std::vector<std::vector<std::vector<int>>> tables = [] {
+    std::vector<std::vector<std::vector<int>>> t(kMaxTabulated + 1);
+    for (int n = 4; n <= kMaxTabulated; n += 2) t[std::size_t(n)] = make_matchings(n);
+    return t;
+  }();
+  return tables[std::size_t(n)];
+}
+
+// manifold._match for one edge of n half-edges in cyclic order: the partner of position i
+// under matching `choice` (the two rotations alternate beyond the tabulated sizes).
+inline std::int64_t match_partner(std::int64_t n, std::int64_t choice, std::int64_t i) {
+  if (n >= 4 && n <= kMaxTabulated && n % 2 == 0) {
+    const auto& tab = matchings(int(n));
+    return tab[std::size_t(choice % std::int64_t(tab.size()))][std::size_t(i)];
+  }
+  const std::int64_t m = n > 1 ? n : 1;
+  return ((i % 2 == 0) == (choice % 2 == 0)) ? (i + 1) % m : (i - 1 + m) % m;
+}
+
+// The number of rounds manifold.split_nonmanifold runs at most.
+constexpr std::int64_t kMaxRounds = 96;
+
+// manifold._crowded on one edge: the half-edges group_h[b, e) of one edge; true when two of its
+// pairs (one half-edge h < twin[h] each) join the same two vertex copies.
+inline bool crowded_edge(const std::int64_t* twin, const std::int64_t* lab,
+                         const std::int64_t* group_h, std::size_t b, std::size_t e,
+                         std::vector<std::pair<std::int64_t, std::int64_t>>& ends) {
+  ends.clear();
+  bool same = false;
+  for (std::size_t j = b; j < e; ++j) {
+    const std::int64_t h = group_h[j];
+    if (!(h < twin[h])) continue;
+    const std::int64_t u = lab[h], v = lab[h - h % 3 + (h % 3 + 1) % 3];
+    const std::pair<std::int64_t, std::int64_t> key{u < v ? u : v, u < v ? v : u};
+    for (const auto& o : ends) same = same || o == key;
+    ends.push_back(key);
+  }
+  return same;
+}
+
+// The rounds of manifold.split_nonmanifold on twin[] and lab[] (in place) from the pairing of
+// pair_half_edges (group_h, group_id, crowded as it returned them; lab the fans' smallest
+// corners, every fan at one vertex).  Returns the rounds run, with left the edges still crowded
+// after the last; or -1 (twin and lab then partly rewritten) where the table is not the
+// consistent complex the compiled rounds assume -- a walk around an edge that leaves the
+// edge's half-edges or does not close, faces around an edge that do not alternate in
+// direction, an empty-wedge walk that throws: the caller then runs numpy's rounds, which
+// decide (the same result where this returns >= 0, tests/test_mesh_kernel.py).
+template <class I, class J>
+std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
+                           const std::vector<std::int64_t>& group_h,
+                           const std::vector<std::int64_t>& group_id,
+                           const std::vector<std::int64_t>& crowded, std::int64_t& left) {
+  left = 0;
+  if (crowded.empty()) return 0;
+  const J* faces = fc.faces;
+  const std::int64_t nh = 3 * fc.nf;
+  auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
+  auto next = [&](std::int64_t c) {
+    const std::int64_t t = twin[c];
+    return t - t % 3 + (t % 3 + 1) % 3;
+  };
+  // The edges of more than two faces, dense: edge g holds group_h[gbeg[g], gbeg[g + 1]).
+  std::vector<std::size_t> gbeg;
+  std::vector<std::int64_t> gid;
+  for (std::size_t i = 0; i < group_h.size(); ++i)
+    if (i == 0 || group_id[i] != group_id[i - 1]) {
+      gbeg.push_back(i);
+      gid.push_back(group_id[i]);
+    }
+  const std::size_t ng = gid.size();
+  gbeg.push_back(group_h.size());
+  // The solid pairing (choice 0) of their half-edges, before any round rewrites twin[].
+  std::vector<std::int64_t> solid_pair(group_h.size());
+  for (std::size_t i = 0; i < group_h.size(); ++i) solid_pair[i] = twin[group_h[i]];
+  // The edges at every vertex (a counting sort of both ends of every edge).
+  std::int64_t nv = 0;
+  std::vector<std::int64_t> end_a(ng), end_b(ng);
+  for (std::size_t g = 0; g < ng; ++g) {
+    const std::int64_t h = group_h[gbeg[g]];
+    end_a[g] = std::int64_t(faces[h]);
+    end_b[g] = dst(h);
+    nv = std::max(nv, std::max(end_a[g], end_b[g]) + 1);
+  }
+  std::vector<std::int64_t> vstart(std::size_t(nv) + 1, 0);
+  for (std::size_t g = 0; g < ng; ++g) {
+    ++vstart[std::size_t(end_a[g]) + 1];
+    ++vstart[std::size_t(end_b[g]) + 1];
+  }
+  for (std::int64_t v = 0; v < nv; ++v) vstart[std::size_t(v) + 1] += vstart[std::size_t(v)];
+  std::vector<std::int64_t> fill(vstart.begin(), vstart.end() - 1);
+  std::vector<std::int64_t> vedges(2 * ng);
+  for (std::size_t g = 0; g < ng; ++g) {
+    vedges[std::size_t(fill[std::size_t(end_a[g])]++)] = std::int64_t(g);
+    vedges[std::size_t(fill[std::size_t(end_b[g])]++)] = std::int64_t(g);
+  }
+  // Per edge: its choice, its half-edges in cyclic order (cyc[gbeg[g] + i]; size -1 until
+  // made, 0 where the walk did not close), the round it was last queued for a check.
+  std::vector<std::int64_t> choice(ng, 0), cyc(group_h.size());
+  std::vector<std::int64_t> size(ng, -1), stamp(ng, -1);
+  // manifold._cyclic for edge g: from its first half-edge, alternately across the solid and
+  // the empty wedge.  False: leave it to numpy.
+  auto cyclic = [&](std::size_t g) -> bool {
+    const std::size_t b = gbeg[g], e = gbeg[g + 1];
+    const std::int64_t n = std::int64_t(e - b);
+    auto index = [&](std::int64_t h) -> std::int64_t {  // position in the edge, -2: elsewhere
+      for (std::size_t j = b; j < e; ++j)
+        if (group_h[j] == h) return std::int64_t(j - b);
+      return -2;
+    };
+    std::int64_t cur = 0;
+    for (std::int64_t step = 0; step < n; ++step) {
+      if (cur < 0) break;
+      cyc[b + std::size_t(step)] = group_h[b + std::size_t(cur)];
+      std::int64_t nxt;
+      if (step % 2 == 0) {
+        nxt = index(solid_pair[b + std::size_t(cur)]);
+      } else {
+        std::int64_t t;
+        try {
+          t = fc.empty_twin(group_h[b + std::size_t(cur)]);
+        } catch (const std::exception&) {
+          return false;
+        }
+        nxt = t >= 0 ? index(t) : -1;
+      }
+      if (nxt == -2) return false;
+      cur = nxt;
+    }
+    if (cur != 0) {
+      size[g] = 0;
+      return true;
+    }
+    // around a consistent edge the faces alternate a -> b, b -> a, each once (so that every
+    // matching pairs opposite half-edges and the fans stay at their vertex)
+    if (n % 2) return false;
+    const std::int64_t s0 = std::int64_t(faces[cyc[b]]), d0 = dst(cyc[b]);
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::int64_t h = cyc[b + std::size_t(i)];
+      const std::int64_t s = std::int64_t(faces[h]), d = dst(h);
+      if (i % 2 == 0 ? (s != s0 || d != d0) : (s != d0 || d != s0)) return false;
+      for (std::int64_t k = 0; k < i; ++k)
+        if (cyc[b + std::size_t(k)] == h) return false;
+    }
+    size[g] = n;
+    return true;
+  };
+  std::vector<std::size_t> bad, check;
+  for (const std::int64_t c : crowded) {
+    const auto it = std::lower_bound(gid.begin(), gid.end(), c);
+    if (it == gid.end() || *it != c) return -1;
+    bad.push_back(std::size_t(it - gid.begin()));
+  }
+  std::vector<std::pair<std::int64_t, std::int64_t>> ends;
+  std::int64_t rnd = 0;
+  for (; rnd < kMaxRounds && !bad.empty(); ++rnd) {
+    for (const std::size_t g : bad)
+      if (size[g] < 0 && !cyclic(g)) return -1;
+    for (const std::size_t g : bad) {
+      choice[g] += round_step(rnd, gid[g]);
+      const std::size_t b = gbeg[g];
+      const std::int64_t n = size[g];
+      for (std::int64_t i = 0; i < n; ++i)
+        twin[cyc[b + std::size_t(i)]] = cyc[b + std::size_t(match_partner(n, choice[g], i))];
+    }
+    // Relabel the fans through the re-paired corners (every corner of a bad edge's
+    // half-edges, at its source): each by its smallest corner, as before.
+    for (const std::size_t g : bad)
+      for (std::size_t j = gbeg[g]; j < gbeg[g + 1]; ++j) {
+        const std::int64_t c = group_h[j];
+        std::int64_t m = c, d = c, steps = 0;
+        do {
+          if (d < m) m = d;
+          d = next(d);
+          if (++steps > nh) return -1;
+        } while (d != c);
+        do {
+          lab[d] = m;
+          d = next(d);
+        } while (d != c);
+      }
+    // Check the edges at the vertices of the bad ones (the others keep their verdict).
+    check.clear();
+    for (const std::size_t g : bad)
+      for (const std::int64_t v : {end_a[g], end_b[g]})
+        for (std::int64_t k = vstart[std::size_t(v)]; k < vstart[std::size_t(v) + 1]; ++k) {
+          const std::size_t g2 = std::size_t(vedges[std::size_t(k)]);
+          if (stamp[g2] == rnd) continue;
+          stamp[g2] = rnd;
+          check.push_back(g2);
+        }
+    std::sort(check.begin(), check.end());
+    bad.clear();
+    for (const std::size_t g : check)
+      if (crowded_edge(twin, lab, group_h.data(), gbeg[g], gbeg[g + 1], ends)) bad.push_back(g);
+  }
+  left = std::int64_t(bad.size());
+  return rnd;
+}
+
+// manifold.split_nonmanifold in one call: the pairing (pair_half_edges), the rounds
+// (repair_rounds) and the numbering of the copies (number_copies); new_faces[] (3 F) and
+// vertex[] as number_copies gives them, rounds the rounds run, left the edges still crowded
+// after them, lost as pair_half_edges counts it.  Returns false (outputs unspecified) on a table
+// that is not a consistent complex -- fans that are not a permutation or leave their vertex, or
+// what repair_rounds refuses: the caller then runs the passes one by one with numpy's rounds.
+template <class I, class J>
+bool repair_mesh(const Faces<I, J>& fc, std::int64_t* new_faces, std::vector<std::int64_t>& vertex,
+                 std::int64_t& rounds, std::int64_t& left, std::int64_t& lost) {
+  const std::size_t nh = std::size_t(3 * fc.nf);
+  Buf<std::int64_t> twin(nh, 0), lab(nh, 0);
+  std::vector<std::int64_t> group_h, group_id, crowded;
+  bool at_vertex = false;
+  if (!pair_half_edges(fc, twin.data(), lab.data(), group_h, group_id, crowded, lost,
+                       &at_vertex) ||
+      !at_vertex)
+    return false;
+  rounds = repair_rounds(fc, twin.data(), lab.data(), group_h, group_id, crowded, left);
+  if (rounds < 0) return false;
+  return number_copies(fc.faces, fc.nf, lab.data(), new_faces, vertex);
 }
 
 // boundary.boundary_faces with an exact triangulation (orient.outward_flip, exact=True): for
