@@ -344,11 +344,11 @@ def manifold_repair(faces: Annotated[NDArray[numpy.int64], dict(shape=(None, 3),
     manifold.split_nonmanifold in one pass: the pairing of
     ``manifold_pairs``, the repair rounds (with manifold.round_step, as the numpy rounds) and the
     numbering of ``manifold_number_copies``. Arguments as ``manifold_pairs``. Returns
-    ``(new_faces, vertex, rounds, left, lost)``: (F, 3) int64 the faces on the vertex copies,
-    (V,) int64 the input vertex of each copy, the rounds run, the edges still crowded after them,
-    the half-edges without a consistent partner; or None on a table that is not a consistent
-    complex (fans that are not a permutation or leave their vertex, walks that leave their edge):
-    then the passes one by one with numpy's rounds decide. Releases the GIL.
+    ``(new_faces, vertex, rounds, left)``: (F, 3) int64 the faces on the vertex copies, (V,)
+    int64 the input vertex of each copy, the rounds run, the edges still crowded after them; or
+    None on a table that is not a consistent complex around every edge and vertex (a half-edge
+    without its reverse partner, fans that leave their vertex, walks that leave their edge): then
+    the passes one by one with numpy's rounds decide. Releases the GIL.
 
     Raises
     ------

@@ -495,35 +495,40 @@ def _repair_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.
         return None
     if done is None:
         return None
-    new_faces, vertex, rounds, left, lost = done
-    if lost:
-        log.warning("%d half-edges found no consistent partner around their edge", lost)
+    new_faces, vertex, rounds, left = done
     if left:
         log.warning("%d edges keep more than two faces after the repair", left)
     log.debug("manifold repair: %d rounds", rounds)
     return np.asarray(new_faces), np.asarray(vertex)
 
 
-def round_step(rnd: int, edges: NDArray[np.int64]) -> NDArray[np.int64]:
-    """How far the matching choice of each crowded edge moves in repair round ``rnd``.
-
-    ``edges`` are the edges' ids (their rank among all edges of the faces). Rounds 0 and 1
-    step every edge by 1 (the empty-wedge rotation, which settles nearly all); later rounds
-    by ``1 + splitmix64((rnd << 40) + edge) % (2**20 - 1)``, a counter-based hash: edges whose
-    re-pairings interact no longer step in lockstep (a deterministic +1 cycled at 1e6 points:
-    two edges of six faces and two of four, period five), and the step depends on nothing
-    but the round and the edge, so the kernel (``manifold.hpp`` ``round_step``) draws the same
-    steps in any order. (It replaced draws from numpy's seeded generator, which only numpy
-    could reproduce.)
-    """
+def _splitmix64(x: NDArray[np.uint64]) -> NDArray[np.uint64]:
+    """splitmix64's output function (Steele, Lea and Flood 2014), elementwise, wrapping."""
     with np.errstate(over="ignore"):
-        z = (np.uint64(rnd) << np.uint64(40)) + np.asarray(edges).astype(np.uint64)
-        z = z + np.uint64(0x9E3779B97F4A7C15)
+        z = x + np.uint64(0x9E3779B97F4A7C15)
         z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
         z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-        z = z ^ (z >> np.uint64(31))
+    return z ^ (z >> np.uint64(31))
+
+
+def round_step(rnd: int, lo: NDArray[np.int64], hi: NDArray[np.int64]) -> NDArray[np.int64]:
+    """How far the matching choice of each crowded edge ``(lo, hi)`` (its two vertex ids,
+    ``lo < hi``) moves in repair round ``rnd``.
+
+    Rounds 0 and 1 step every edge by 1 (the empty-wedge rotation, which settles nearly all);
+    later rounds by ``1 + z % (2**20 - 1)`` with ``z = s(s(s(rnd) ^ lo) ^ hi)``, ``s`` the
+    splitmix64 hash: a counter-based rule. Edges whose re-pairings interact no longer step
+    in lockstep (stepping all by 1 cycled at 1e6 points: two edges of six faces and two of
+    four, period five), and the step depends only on the round and the edge, so the kernel's
+    rounds (``manifold.hpp`` ``round_step``) draw the same steps however they number or visit
+    the edges. (It replaced draws from numpy's seeded generator, which only numpy could
+    reproduce.)
+    """
+    lo = np.asarray(lo, dtype=np.int64)
     if rnd < 2:
-        return np.ones(len(z), dtype=np.int64)
+        return np.ones(len(lo), dtype=np.int64)
+    z = _splitmix64(np.full(len(lo), rnd, dtype=np.uint64)) ^ lo.astype(np.uint64)
+    z = _splitmix64(_splitmix64(z) ^ np.asarray(hi, dtype=np.int64).astype(np.uint64))
     return 1 + (z % np.uint64((1 << 20) - 1)).astype(np.int64)
 
 
@@ -655,7 +660,9 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
             check_near = (groups[0][near], groups[1][near])
             nf0, nk0 = np.divmod(check_near[0], 3)
             near_ends = (src_of[check_near[0]], faces[nf0, (nk0 + 1) % 3])
-        choice[bad] += round_step(rnd, bad)
+        h0 = groups[0][np.searchsorted(groups[1], bad)]  # a half-edge of every bad edge
+        a0, b0 = src_of[h0], faces[h0 // 3, (h0 % 3 + 1) % 3]
+        choice[bad] += round_step(rnd, np.minimum(a0, b0), np.maximum(a0, b0))
         hs, ug, order, start, size = cyc
         # Re-match the bad edges only: every other edge of ``seen`` keeps the matching of its
         # choice, which it has already (the solid pairing is choice 0; an edge's half-edges

@@ -834,18 +834,19 @@ nb::object manifold_repair_py(In<J, -1, 3> faces, In<J, -1> face_cell, In<I, -1,
   const std::int64_t nf = std::int64_t(faces.shape(0)), nt = std::int64_t(cells.shape(0));
   Buf<std::int64_t> new_faces(std::size_t(nf), 3);
   std::vector<std::int64_t> vertex;
-  std::int64_t rounds = 0, left = 0, lost = 0;
+  std::int64_t rounds = 0, left = 0;
   bool ok;
   {
     nb::gil_scoped_release release;
     Buf<std::int8_t> local(std::size_t(nf), 0);
-    Zeroed32 map(std::size_t(4 * nt));
+    Buf<std::int32_t> first(std::size_t(nt), 0), chain(std::size_t(nf), 0);
     const repair::Faces<I, J> fc(faces.data(), face_cell.data(), nf, cells.data(),
-                                 neighbors.data(), nt, solid.data(), local.data(), map.p, true);
-    ok = repair::repair_mesh(fc, new_faces.data(), vertex, rounds, left, lost);
+                                 neighbors.data(), nt, solid.data(), local.data(), first.data(),
+                                 chain.data());
+    ok = repair::repair_mesh(fc, new_faces.data(), vertex, rounds, left);
   }
   if (!ok) return nb::none();
-  return nb::make_tuple(to_numpy(new_faces), vector_to_numpy(vertex), rounds, left, lost);
+  return nb::make_tuple(to_numpy(new_faces), vector_to_numpy(vertex), rounds, left);
 }
 
 template <class I, class J>
@@ -966,11 +967,11 @@ Releases the GIL.
   const char* doc_repair = R"doc(manifold.split_nonmanifold in one pass: the pairing of
 ``manifold_pairs``, the repair rounds (with manifold.round_step, as the numpy rounds) and the
 numbering of ``manifold_number_copies``. Arguments as ``manifold_pairs``. Returns
-``(new_faces, vertex, rounds, left, lost)``: (F, 3) int64 the faces on the vertex copies,
-(V,) int64 the input vertex of each copy, the rounds run, the edges still crowded after them,
-the half-edges without a consistent partner; or None on a table that is not a consistent
-complex (fans that are not a permutation or leave their vertex, walks that leave their edge):
-then the passes one by one with numpy's rounds decide. Releases the GIL.
+``(new_faces, vertex, rounds, left)``: (F, 3) int64 the faces on the vertex copies, (V,)
+int64 the input vertex of each copy, the rounds run, the edges still crowded after them; or
+None on a table that is not a consistent complex around every edge and vertex (a half-edge
+without its reverse partner, fans that leave their vertex, walks that leave their edge): then
+the passes one by one with numpy's rounds decide. Releases the GIL.
 
 Raises
 ------

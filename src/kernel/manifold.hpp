@@ -28,6 +28,11 @@
 #include "buffer.hpp"
 #include "graph.hpp"
 
+// Phase timers for a profiling build (a harness defines REPAIR_TICK before the include).
+#ifndef REPAIR_TICK
+#define REPAIR_TICK(name) ((void)0)
+#endif
+
 namespace as3d {
 namespace repair {
 
@@ -66,6 +71,10 @@ struct Faces {
   const bool* solid;
   const std::int8_t* local;  // nf entries
   const std::int32_t* map;   // 4 nt entries
+  // Or (map null) the faces of every cell as lists: first[c] its last face (-1: none),
+  // chain[f] the face of f's cell before f (-1: none); see build_lists.
+  const std::int32_t* first = nullptr;
+  const std::int32_t* chain = nullptr;
 
   // Over the caller's local[] (nf) and map[] (4 nt, zeroed: an entry never written reads as
   // face 0, which the lookup's check refuses, as the checks of numpy's np.empty map), filled
@@ -94,14 +103,52 @@ struct Faces {
     }
   }
 
+  // The faces of every cell as lists instead of the dense map (first_[] nt, chain_[] nf
+  // entries): a quarter of the map's memory, so a quarter of its page faults (the map's
+  // first touch cost more than its writes at 1e6 points).  The same lookups as the map where
+  // every face is a face of its cell (column <= 3; else this throws std::invalid_argument):
+  // the face found is the last one written at (cell, column), as the map's last write.
+  Faces(const J* faces_, const J* face_cell_, std::int64_t nf_, const I* cells_, const I* nb_,
+        std::int64_t nt_, const bool* solid_, std::int8_t* local_, std::int32_t* first_,
+        std::int32_t* chain_)
+      : faces(faces_), face_cell(face_cell_), nf(nf_), cells(cells_), nb(nb_), nt(nt_),
+        solid(solid_), local(local_), map(nullptr), first(first_), chain(chain_) {
+    if (nf >= std::int64_t(std::numeric_limits<std::int32_t>::max()))
+      throw std::invalid_argument("too many faces for the compiled repair");
+    for (std::int64_t c = 0; c < nt; ++c) first_[c] = -1;
+    for (std::int64_t f = 0; f < nf; ++f) {
+      const std::int64_t c = std::int64_t(face_cell[f]);
+      if (c < 0 || c >= nt) out_of_range("face_cell", f);
+      const I* row = cells + 4 * c;
+      const std::int64_t opp = row_sum(row) - std::int64_t(faces[3 * f]) -
+                               std::int64_t(faces[3 * f + 1]) - std::int64_t(faces[3 * f + 2]);
+      const int col = local_col(row, opp);
+      if (col > 3) out_of_range("face not of its cell", f);
+      local_[f] = std::int8_t(col);
+      chain_[f] = first_[c];
+      first_[c] = std::int32_t(f);
+    }
+  }
+
   const I* row(std::int64_t c) const { return cells + 4 * c; }
+
+  // The face at (cell, col), -1 where none (not checked against the cell: see half_edge).
+  std::int64_t face_at(std::int64_t cell, int col) const {
+    if (first) {
+      if (cell < 0 || cell >= nt || col > 3) out_of_range("face list lookup", cell);
+      for (std::int64_t f = first[cell]; f >= 0; f = chain[f])
+        if (local[f] == col) return f;
+      return -1;
+    }
+    const std::int64_t i = 4 * cell + col;
+    if (i < 0 || i >= 4 * nt) out_of_range("face map lookup", cell);
+    return map[i];
+  }
 
   // The half-edge of boundary face (cell, col) whose edge is opposite its vertex q; -1 where
   // (cell, col) is not a boundary face.
   std::int64_t half_edge(std::int64_t cell, int col, std::int64_t q) const {
-    const std::int64_t i = 4 * cell + col;
-    if (i < 0 || i >= 4 * nt) out_of_range("face map lookup", cell);
-    const std::int64_t f = map[i];
+    const std::int64_t f = face_at(cell, col);
     if (f < 0 || f >= nf) return -1;
     if (std::int64_t(face_cell[f]) != cell || local[f] != col) return -1;
     int kq = 0;
@@ -245,6 +292,45 @@ std::int64_t vertex_count(const J* faces, std::int64_t nh) {
   return nv;
 }
 
+// The fans: lab[c] (3 F) the smallest corner of c's orbit under "next corner around the
+// vertex" (next(c) = the corner after twin[c] in its face; a permutation of the corners).
+// Returns whether every orbit stays at one vertex.
+template <class J>
+bool label_fans(const J* faces, std::int64_t nh, const std::int64_t* twin, std::int64_t* lab) {
+  for (std::int64_t c = 0; c < nh; ++c) lab[c] = -1;
+  bool same_vertex = true;
+  for (std::int64_t c = 0; c < nh; ++c) {
+    if (lab[c] >= 0) continue;
+    const J vc = faces[c];
+    std::int64_t d = c;
+    do {
+      lab[d] = c;
+      same_vertex &= faces[d] == vc;
+      const std::int64_t t = twin[d];
+      d = t - t % 3 + (t % 3 + 1) % 3;
+    } while (d != c);
+  }
+  return same_vertex;
+}
+
+// manifold._crowded on one edge: the half-edges group_h[b, e) of one edge; true when two of its
+// pairs (one half-edge h < twin[h] each) join the same two vertex copies.
+inline bool crowded_edge(const std::int64_t* twin, const std::int64_t* lab,
+                         const std::int64_t* group_h, std::size_t b, std::size_t e,
+                         std::vector<std::pair<std::int64_t, std::int64_t>>& ends) {
+  ends.clear();
+  bool same = false;
+  for (std::size_t j = b; j < e; ++j) {
+    const std::int64_t h = group_h[j];
+    if (!(h < twin[h])) continue;
+    const std::int64_t u = lab[h], v = lab[h - h % 3 + (h % 3 + 1) % 3];
+    const std::pair<std::int64_t, std::int64_t> key{u < v ? u : v, u < v ? v : u};
+    for (const auto& o : ends) same = same || o == key;
+    ends.push_back(key);
+  }
+  return same;
+}
+
 // The first part of manifold.split_nonmanifold, up to the rounds: twin[] (3 F) pairs every
 // half-edge of an edge of two faces with the other, and every half-edge of an edge of 2k > 2
 // faces with the one across its solid wedge (walked from the half-edges with src < dst, the
@@ -257,18 +343,19 @@ std::int64_t vertex_count(const J* faces, std::int64_t nh) {
 template <class I, class J>
 bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
                      std::vector<std::int64_t>& group_h, std::vector<std::int64_t>& group_id,
-                     std::vector<std::int64_t>& crowded, std::int64_t& lost,
-                     bool* at_vertex = nullptr) {
+                     std::vector<std::int64_t>& crowded, std::int64_t& lost) {
   const std::int64_t nh = 3 * fc.nf;
   const J* faces = fc.faces;
   const std::int64_t nv = vertex_count(faces, nh);
   for (std::int64_t h = 0; h < nh; ++h) twin[h] = h;
+  REPAIR_TICK("vertex count, twin init");
   lost = 0;
   std::vector<std::int64_t> fwd;
   if (nh < (std::int64_t(1) << 32) && nv < (std::int64_t(1) << 32))
     group_edges<J, std::uint32_t>(faces, fc.nf, nv, twin, group_h, group_id, fwd, lost);
   else
     group_edges<J, std::uint64_t>(faces, fc.nf, nv, twin, group_h, group_id, fwd, lost);
+  REPAIR_TICK("group edges");
   std::vector<std::int64_t> part(fwd.size());
   for (std::size_t i = 0; i < fwd.size(); ++i) part[i] = fc.solid_twin(fwd[i]);
   for (std::size_t i = 0; i < fwd.size(); ++i)
@@ -279,6 +366,7 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
     else
       ++lost;
   }
+  REPAIR_TICK("solid twins");
   std::int64_t not_involution = 0;
   for (std::int64_t h = 0; h < nh; ++h)
     if (twin[twin[h]] != h) ++not_involution;
@@ -297,35 +385,16 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
       x = 1;
     }
   }
-  for (std::int64_t c = 0; c < nh; ++c) lab[c] = -1;
-  bool same_vertex = true;  // every fan stays at its vertex
-  for (std::int64_t c = 0; c < nh; ++c) {
-    if (lab[c] >= 0) continue;
-    const J vc = faces[c];
-    std::int64_t d = c;
-    do {
-      lab[d] = c;
-      same_vertex &= faces[d] == vc;
-      d = next(d);
-    } while (d != c);
-  }
-  if (at_vertex) *at_vertex = same_vertex;
+  REPAIR_TICK("involution");
+  label_fans(faces, nh, twin, lab);
+  REPAIR_TICK("fans");
   // manifold._crowded on every group: the edges whose pairs (one half-edge h < twin[h] each)
   // still join the same two vertex copies, ascending.
   std::vector<std::pair<std::int64_t, std::int64_t>> ends;
   for (std::size_t i = 0; i < group_h.size();) {
     std::size_t j = i;
-    ends.clear();
-    bool same = false;
-    for (; j < group_h.size() && group_id[j] == group_id[i]; ++j) {
-      const std::int64_t h = group_h[j];
-      if (!(h < twin[h])) continue;
-      const std::int64_t u = lab[h], v = lab[h - h % 3 + (h % 3 + 1) % 3];
-      const std::pair<std::int64_t, std::int64_t> e{u < v ? u : v, u < v ? v : u};
-      for (const auto& o : ends) same = same || o == e;
-      ends.push_back(e);
-    }
-    if (same) crowded.push_back(group_id[i]);
+    while (j < group_h.size() && group_id[j] == group_id[i]) ++j;
+    if (crowded_edge(twin, lab, group_h.data(), i, j, ends)) crowded.push_back(group_id[i]);
     i = j;
   }
   return true;
@@ -377,9 +446,10 @@ bool number_copies(const J* faces, std::int64_t nf, const std::int64_t* lab,
 // (manifold._match), relabels the fans through the re-paired corners and checks the edges at
 // the vertices it touched.  The step of an edge's choice in round r (manifold.round_step, the
 // same in numpy) is 1 in rounds 0 and 1 (the empty-wedge rotation, which settles nearly all)
-// and afterwards 1 + splitmix64((r << 40) + edge id) mod (2**20 - 1): a counter-based hash, so
-// that edges that interact do not step in lockstep (a deterministic +1 for all cycled at 1e6
-// points) and the kernel and numpy draw the same steps whatever order they visit edges in.
+// and afterwards 1 + (a splitmix64 hash of r and the edge's two vertex ids) mod (2**20 - 1): a
+// counter-based hash, so that edges that interact do not step in lockstep (a deterministic +1
+// for all cycled at 1e6 points) and the kernel and numpy draw the same steps whatever order
+// they number and visit the edges in.
 
 // splitmix64's output function (Steele, Lea, Flood 2014; Vigna's reference constants).
 inline std::uint64_t splitmix64(std::uint64_t x) {
@@ -389,12 +459,13 @@ inline std::uint64_t splitmix64(std::uint64_t x) {
   return z ^ (z >> 31);
 }
 
-// manifold.round_step: how far the choice of edge `gid` (its rank among all edges) moves in
-// round `rnd`.
-inline std::int64_t round_step(std::int64_t rnd, std::int64_t gid) {
+// manifold.round_step: how far the choice of the edge (lo, hi) (its vertex ids, lo < hi) moves
+// in round `rnd`.
+inline std::int64_t round_step(std::int64_t rnd, std::int64_t lo, std::int64_t hi) {
   if (rnd < 2) return 1;
-  const std::uint64_t r = splitmix64((std::uint64_t(rnd) << 40) + std::uint64_t(gid));
-  return 1 + std::int64_t(r % ((std::uint64_t(1) << 20) - 1));
+  const std::uint64_t z = splitmix64(splitmix64(splitmix64(std::uint64_t(rnd)) ^
+                                                std::uint64_t(lo)) ^ std::uint64_t(hi));
+  return 1 + std::int64_t(z % ((std::uint64_t(1) << 20) - 1));
 }
 
 // manifold._matchings: every non-crossing perfect matching of n points on a circle as a
@@ -466,27 +537,10 @@ inline std::int64_t match_partner(std::int64_t n, std::int64_t choice, std::int6
 // The number of rounds manifold.split_nonmanifold runs at most.
 constexpr std::int64_t kMaxRounds = 96;
 
-// manifold._crowded on one edge: the half-edges group_h[b, e) of one edge; true when two of its
-// pairs (one half-edge h < twin[h] each) join the same two vertex copies.
-inline bool crowded_edge(const std::int64_t* twin, const std::int64_t* lab,
-                         const std::int64_t* group_h, std::size_t b, std::size_t e,
-                         std::vector<std::pair<std::int64_t, std::int64_t>>& ends) {
-  ends.clear();
-  bool same = false;
-  for (std::size_t j = b; j < e; ++j) {
-    const std::int64_t h = group_h[j];
-    if (!(h < twin[h])) continue;
-    const std::int64_t u = lab[h], v = lab[h - h % 3 + (h % 3 + 1) % 3];
-    const std::pair<std::int64_t, std::int64_t> key{u < v ? u : v, u < v ? v : u};
-    for (const auto& o : ends) same = same || o == key;
-    ends.push_back(key);
-  }
-  return same;
-}
-
-// The rounds of manifold.split_nonmanifold on twin[] and lab[] (in place) from the pairing of
-// pair_half_edges (group_h, group_id, crowded as it returned them; lab the fans' smallest
-// corners, every fan at one vertex).  Returns the rounds run, with left the edges still crowded
+// The rounds of manifold.split_nonmanifold on twin[] and lab[] (in place) from the solid-wedge
+// pairing: edge g of more than two faces holds the half-edges group_h[gbeg[g], gbeg[g + 1])
+// (ascending), bad the edges crowded after the pairing (ascending g), lab the fans' smallest
+// corners, every fan at one vertex.  Returns the rounds run, with left the edges still crowded
 // after the last; or -1 (twin and lab then partly rewritten) where the table is not the
 // consistent complex the compiled rounds assume -- a walk around an edge that leaves the
 // edge's half-edges or does not close, faces around an edge that do not alternate in
@@ -495,10 +549,10 @@ inline bool crowded_edge(const std::int64_t* twin, const std::int64_t* lab,
 template <class I, class J>
 std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
                            const std::vector<std::int64_t>& group_h,
-                           const std::vector<std::int64_t>& group_id,
-                           const std::vector<std::int64_t>& crowded, std::int64_t& left) {
+                           const std::vector<std::size_t>& gbeg, std::vector<std::size_t> bad,
+                           std::int64_t& left) {
   left = 0;
-  if (crowded.empty()) return 0;
+  if (bad.empty()) return 0;
   const J* faces = fc.faces;
   const std::int64_t nh = 3 * fc.nf;
   auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
@@ -506,16 +560,7 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
     const std::int64_t t = twin[c];
     return t - t % 3 + (t % 3 + 1) % 3;
   };
-  // The edges of more than two faces, dense: edge g holds group_h[gbeg[g], gbeg[g + 1]).
-  std::vector<std::size_t> gbeg;
-  std::vector<std::int64_t> gid;
-  for (std::size_t i = 0; i < group_h.size(); ++i)
-    if (i == 0 || group_id[i] != group_id[i - 1]) {
-      gbeg.push_back(i);
-      gid.push_back(group_id[i]);
-    }
-  const std::size_t ng = gid.size();
-  gbeg.push_back(group_h.size());
+  const std::size_t ng = gbeg.size() - 1;
   // The solid pairing (choice 0) of their half-edges, before any round rewrites twin[].
   std::vector<std::int64_t> solid_pair(group_h.size());
   for (std::size_t i = 0; i < group_h.size(); ++i) solid_pair[i] = twin[group_h[i]];
@@ -591,40 +636,40 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
     size[g] = n;
     return true;
   };
-  std::vector<std::size_t> bad, check;
-  for (const std::int64_t c : crowded) {
-    const auto it = std::lower_bound(gid.begin(), gid.end(), c);
-    if (it == gid.end() || *it != c) return -1;
-    bad.push_back(std::size_t(it - gid.begin()));
-  }
+  std::vector<std::size_t> check;
+  std::vector<std::int64_t> orbit, touched;
   std::vector<std::pair<std::int64_t, std::int64_t>> ends;
   std::int64_t rnd = 0;
   for (; rnd < kMaxRounds && !bad.empty(); ++rnd) {
     for (const std::size_t g : bad)
       if (size[g] < 0 && !cyclic(g)) return -1;
     for (const std::size_t g : bad) {
-      choice[g] += round_step(rnd, gid[g]);
+      choice[g] += round_step(rnd, std::min(end_a[g], end_b[g]), std::max(end_a[g], end_b[g]));
       const std::size_t b = gbeg[g];
       const std::int64_t n = size[g];
       for (std::int64_t i = 0; i < n; ++i)
         twin[cyc[b + std::size_t(i)]] = cyc[b + std::size_t(match_partner(n, choice[g], i))];
     }
     // Relabel the fans through the re-paired corners (every corner of a bad edge's
-    // half-edges, at its source): each by its smallest corner, as before.
+    // half-edges, at its source): each by its smallest corner, as before; each fan once (its
+    // labels are -1 - label until all are done).
+    touched.clear();
     for (const std::size_t g : bad)
       for (std::size_t j = gbeg[g]; j < gbeg[g + 1]; ++j) {
         const std::int64_t c = group_h[j];
-        std::int64_t m = c, d = c, steps = 0;
+        if (lab[c] < 0) continue;
+        orbit.clear();
+        std::int64_t m = c, d = c;
         do {
+          orbit.push_back(d);
           if (d < m) m = d;
           d = next(d);
-          if (++steps > nh) return -1;
+          if (std::int64_t(orbit.size()) > nh) return -1;
         } while (d != c);
-        do {
-          lab[d] = m;
-          d = next(d);
-        } while (d != c);
+        for (const std::int64_t o : orbit) lab[o] = -1 - m;
+        touched.insert(touched.end(), orbit.begin(), orbit.end());
       }
+    for (const std::int64_t o : touched) lab[o] = -1 - lab[o];
     // Check the edges at the vertices of the bad ones (the others keep their verdict).
     check.clear();
     for (const std::size_t g : bad)
@@ -644,26 +689,156 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
   return rnd;
 }
 
-// manifold.split_nonmanifold in one call: the pairing (pair_half_edges), the rounds
+// The half-edges grouped by undirected edge for repair_mesh: twin[] (3 F, preset to h) pairs
+// the two half-edges of every edge of two faces; the half-edges of every edge of more than two
+// faces go to group_h (ascending within an edge, edge g at group_h[gbeg[g], gbeg[g + 1])), those
+// with src < dst of them also to fwd; single counts the edges of one face.  The edges come in
+// no particular order (the rounds do not depend on it): the vertices are renumbered by first
+// appearance in face order, so that faces near each other in the table (the triangle table
+// follows the cells, which CGAL sorts along a space-filling curve) fall in nearby buckets of
+// the counting sort and its scatter stays in cache (the input ids are in the points' order,
+// random in space): loc[h] is the new number of faces[h], nl how many there are.
+template <class J, class K>
+void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std::int64_t* twin,
+                       std::vector<std::int64_t>& group_h, std::vector<std::size_t>& gbeg,
+                       std::vector<std::int64_t>& fwd, std::int64_t& single) {
+  const std::int64_t nh = 3 * nf;
+  std::vector<std::int64_t> start(static_cast<std::size_t>(nl) + 1);
+  Buf<HalfEdgeKey<K>> ent(static_cast<std::size_t>(nh), 0);
+  auto ends = [&](std::int64_t h, std::int64_t& s, std::int64_t& d) {
+    s = std::int64_t(loc[std::size_t(h)]);
+    d = std::int64_t(loc[std::size_t(h % 3 == 2 ? h - 2 : h + 1)]);
+  };
+  group_by_edge(std::int64_t(nl), nh, ends, start.data(), ent.data());
+  REPAIR_TICK("group by edge");
+  std::int64_t i = 0;
+  for (std::int64_t v = 0; v < std::int64_t(nl); ++v) {
+    const std::int64_t end = start[std::size_t(v)];
+    while (i < end) {
+      std::int64_t j = i + 1;
+      while (j < end && ent[std::size_t(j)].hi == ent[std::size_t(i)].hi) ++j;
+      const std::int64_t cnt = j - i;
+      if (cnt == 2) {
+        const std::int64_t h0 = std::int64_t(ent[std::size_t(i)].h);
+        const std::int64_t h1 = std::int64_t(ent[std::size_t(i) + 1].h);
+        twin[h0] = h1;
+        twin[h1] = h0;
+      } else if (cnt > 2) {
+        gbeg.push_back(group_h.size());
+        for (std::int64_t t = i; t < j; ++t) {
+          const std::int64_t h = std::int64_t(ent[std::size_t(t)].h);
+          group_h.push_back(h);
+          if (faces[h] < faces[h % 3 == 2 ? h - 2 : h + 1]) fwd.push_back(h);
+        }
+      } else {
+        ++single;
+      }
+      i = j;
+    }
+  }
+  gbeg.push_back(group_h.size());
+}
+
+// number_copies where every lab[c] is its fan's smallest corner at c's vertex (as repair_mesh
+// made them, so no check), counting the roots per renumbered vertex (loc[], vid[] as
+// repair_mesh_k made them: nearby counters for nearby faces) instead of per input vertex.
+// The same numbering: by input vertex, then by first corner.
+template <class J, class K>
+void number_copies_local(const J* faces, std::int64_t nh, std::int64_t nv, const K* vid,
+                         const K* loc, K nl, const std::int64_t* lab, std::int64_t* new_faces,
+                         std::vector<std::int64_t>& vertex) {
+  std::vector<std::int64_t> base(static_cast<std::size_t>(nl), 0);
+  for (std::int64_t c = 0; c < nh; ++c)
+    if (lab[c] == c) ++base[std::size_t(loc[c])];
+  std::int64_t total = 0;  // the first copy of every vertex, in input order
+  const K none = std::numeric_limits<K>::max();
+  for (std::int64_t v = 0; v < nv; ++v) {
+    const K x = vid[v];
+    if (x == none) continue;
+    const std::int64_t k = base[std::size_t(x)];
+    base[std::size_t(x)] = total;
+    total += k;
+  }
+  vertex.assign(std::size_t(total), 0);
+  for (std::int64_t c = 0; c < nh; ++c)
+    if (lab[c] == c) {
+      const std::int64_t rank = base[std::size_t(loc[c])]++;
+      vertex[std::size_t(rank)] = std::int64_t(faces[c]);
+      new_faces[c] = rank;
+    }
+  for (std::int64_t c = 0; c < nh; ++c) new_faces[c] = new_faces[lab[c]];  // lab[c] <= c
+}
+
+// manifold.split_nonmanifold in one call: the pairing (as pair_half_edges), the rounds
 // (repair_rounds) and the numbering of the copies (number_copies); new_faces[] (3 F) and
 // vertex[] as number_copies gives them, rounds the rounds run, left the edges still crowded
-// after them, lost as pair_half_edges counts it.  Returns false (outputs unspecified) on a table
-// that is not a consistent complex -- fans that are not a permutation or leave their vertex, or
-// what repair_rounds refuses: the caller then runs the passes one by one with numpy's rounds.
+// after them.  Returns false (outputs unspecified) unless the table is a consistent complex
+// around every edge and vertex -- every half-edge finds its partner, the solid-wedge partners
+// are the reverse half-edges of the same edge and distinct, every fan stays at its vertex, and
+// what repair_rounds checks: the caller then runs the passes one by one (manifold_pairs and
+// numpy's rounds), which decide.  Where this returns true, twin[] and lab[] are those of
+// pair_half_edges (the same assignments, none of them overwritten), so the result is the same.
+template <class I, class J, class K>
+bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_faces,
+                   std::vector<std::int64_t>& vertex, std::int64_t& rounds, std::int64_t& left) {
+  const std::int64_t nh = 3 * fc.nf;
+  const J* faces = fc.faces;
+  // Vertices renumbered by first appearance (group_edges_local, number_copies_local).
+  Buf<K> vid(static_cast<std::size_t>(nv), 0), loc(static_cast<std::size_t>(nh), 0);
+  const K none = std::numeric_limits<K>::max();
+  for (std::int64_t v = 0; v < nv; ++v) vid[std::size_t(v)] = none;
+  K nl = 0;
+  for (std::int64_t h = 0; h < nh; ++h) {
+    K& x = vid[std::size_t(faces[h])];
+    if (x == none) x = nl++;
+    loc[std::size_t(h)] = x;
+  }
+  Buf<std::int64_t> twin(std::size_t(nh), 0), lab(std::size_t(nh), 0);
+  for (std::int64_t h = 0; h < nh; ++h) twin[std::size_t(h)] = h;
+  REPAIR_TICK("local ids, twin init");
+  std::vector<std::int64_t> group_h, fwd;
+  std::vector<std::size_t> gbeg;
+  std::int64_t single = 0;
+  group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, single);
+  REPAIR_TICK("group edges");
+  if (single) return false;
+  auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
+  auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
+  std::vector<std::int64_t> part(fwd.size());
+  for (std::size_t k = 0; k < fwd.size(); ++k) {
+    const std::int64_t p = fc.solid_twin(fwd[k]);
+    if (p < 0 || src(p) != dst(fwd[k]) || dst(p) != src(fwd[k])) return false;
+    part[k] = p;
+  }
+  for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(fwd[k])] = part[k];
+  for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(part[k])] = fwd[k];
+  for (std::size_t k = 0; k < fwd.size(); ++k)  // a partner found twice: overwritten
+    if (twin[std::size_t(part[k])] != fwd[k]) return false;
+  REPAIR_TICK("solid twins");
+  if (!label_fans(faces, nh, twin.data(), lab.data())) return false;
+  REPAIR_TICK("fans");
+  std::vector<std::size_t> bad;
+  std::vector<std::pair<std::int64_t, std::int64_t>> ends;
+  for (std::size_t g = 0; g + 1 < gbeg.size(); ++g)
+    if (crowded_edge(twin.data(), lab.data(), group_h.data(), gbeg[g], gbeg[g + 1], ends))
+      bad.push_back(g);
+  REPAIR_TICK("crowded");
+  rounds = repair_rounds(fc, twin.data(), lab.data(), group_h, gbeg, std::move(bad), left);
+  REPAIR_TICK("rounds");
+  if (rounds < 0) return false;
+  number_copies_local(faces, nh, nv, vid.data(), loc.data(), nl, lab.data(), new_faces, vertex);
+  REPAIR_TICK("number copies");
+  return true;
+}
+
 template <class I, class J>
 bool repair_mesh(const Faces<I, J>& fc, std::int64_t* new_faces, std::vector<std::int64_t>& vertex,
-                 std::int64_t& rounds, std::int64_t& left, std::int64_t& lost) {
-  const std::size_t nh = std::size_t(3 * fc.nf);
-  Buf<std::int64_t> twin(nh, 0), lab(nh, 0);
-  std::vector<std::int64_t> group_h, group_id, crowded;
-  bool at_vertex = false;
-  if (!pair_half_edges(fc, twin.data(), lab.data(), group_h, group_id, crowded, lost,
-                       &at_vertex) ||
-      !at_vertex)
-    return false;
-  rounds = repair_rounds(fc, twin.data(), lab.data(), group_h, group_id, crowded, left);
-  if (rounds < 0) return false;
-  return number_copies(fc.faces, fc.nf, lab.data(), new_faces, vertex);
+                 std::int64_t& rounds, std::int64_t& left) {
+  const std::int64_t nh = 3 * fc.nf;
+  const std::int64_t nv = vertex_count(fc.faces, nh);
+  if (nh < (std::int64_t(1) << 32) - 1 && nv < (std::int64_t(1) << 32) - 1)
+    return repair_mesh_k<I, J, std::uint32_t>(fc, nv, new_faces, vertex, rounds, left);
+  return repair_mesh_k<I, J, std::uint64_t>(fc, nv, new_faces, vertex, rounds, left);
 }
 
 // boundary.boundary_faces with an exact triangulation (orient.outward_flip, exact=True): for
