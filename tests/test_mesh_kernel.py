@@ -290,3 +290,128 @@ def test_broken_neighbour_tables_kernel_equal_numpy(seed, monkeypatch, caplog): 
             np.testing.assert_array_equal(g, w)
         else:
             assert g is w
+
+
+# ----------------------------------------------------------------------------- the rounds
+@contextlib.contextmanager
+def pairs_only(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """The kernel's passes one by one (``manifold_pairs``, then numpy's rounds), as with a
+    kernel without ``manifold_repair`` or on a table it declines."""
+    kernel = manifold_mod._kernel_repair()
+
+    class Without:
+        def __getattr__(self, name: str) -> object:
+            if name == "manifold_repair":
+                raise AttributeError(name)
+            return getattr(kernel, name)
+
+    with monkeypatch.context() as m:
+        m.setattr(manifold_mod, "_kernel_repair", lambda: Without())
+        yield
+
+
+def test_splitmix64_reference_and_round_step_rule():
+    # splitmix64 seeded with 0: its first outputs (Vigna's reference implementation)
+    got = manifold_mod._splitmix64(np.array([0, 0x9E3779B97F4A7C15], dtype=np.uint64))
+    assert [int(x) for x in got] == [0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4]
+    rng = np.random.default_rng(1)
+    lo = rng.integers(0, 2**31, 500)
+    hi = lo + rng.integers(1, 2**20, 500)
+    for rnd in (0, 1):
+        np.testing.assert_array_equal(manifold_mod.round_step(rnd, lo, hi), 1)
+    steps = np.array([manifold_mod.round_step(rnd, lo, hi) for rnd in range(2, 40)])
+    assert steps.dtype == np.int64 and steps.min() >= 1 and steps.max() < 2**20
+    # a function of (round, edge) alone: any order, any subset of the edges
+    perm = rng.permutation(500)
+    np.testing.assert_array_equal(manifold_mod.round_step(7, lo[perm], hi[perm]), steps[5][perm])
+    # and not constant: the edges do not step in lockstep
+    assert len(np.unique(steps[5])) > 450 and len(np.unique(steps[:, 0])) > 30
+
+
+#: Random cell sets of Freudenthal grids whose repair takes several rounds (the later rounds
+#: step by round_step's hash): (cubes per side, solid fraction, seed) and the rounds taken.
+MULTI_ROUND = [((4, 0.5, 13), 15), ((4, 0.6, 36), 8), ((5, 0.6, 20), 6), ((6, 0.6, 25), 21)]
+
+
+def _cell_set(n: int, p: float, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    pts, cells, _ = cube_grid(n, n, n)
+    return pts, cells, np.random.default_rng(seed).random(len(cells)) < p
+
+
+def _solid_volume(pts: np.ndarray, cells: np.ndarray, solid: np.ndarray) -> float:
+    t = pts[cells[solid]]
+    return float(np.abs(np.einsum("ij,ij->i", np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]),
+                                  t[:, 3] - t[:, 0])).sum() / 6.0)
+
+
+def _assert_repaired(pts, cells, solid, faces, new, vertex) -> None:  # type: ignore[no-untyped-def]
+    from alphashape3d_plugins.mesh import TriangleMesh
+
+    np.testing.assert_array_equal(vertex[new], faces)  # the same faces, vertices copied only
+    assert (np.diff(vertex) >= 0).all()                 # copies by input vertex
+    mesh = TriangleMesh(pts[vertex], new, vertex_ids=vertex)
+    assert_closed_oriented_manifold(mesh)
+    assert mesh.volume == pytest.approx(_solid_volume(pts, cells, solid), rel=1e-12)
+
+
+@pytest.mark.parametrize(("case", "rounds"), MULTI_ROUND, ids=[str(c) for c, _ in MULTI_ROUND])
+@pytest.mark.parametrize("dtype", [np.int64, np.int32])
+def test_multi_round_repair_kernel_equals_numpy(case, rounds, dtype, monkeypatch):  # type: ignore[no-untyped-def]
+    """Crowded edges that need many rounds: the kernel's rounds (manifold_repair), the kernel's
+    pairing with numpy's rounds, and numpy alone give the same mesh, closed, oriented and
+    manifold, with the solid's volume."""
+    pts, cells, solid = _cell_set(*case)
+    nb, faces, fcell = _outward(pts, cells, solid)
+    args = tuple(a.astype(dtype) for a in (faces, fcell, cells, nb)) + (solid,)
+    done = manifold_mod._kernel_repair().manifold_repair(*args)
+    assert done is not None
+    new, vertex, k_rounds, left = done
+    assert k_rounds == rounds and left == 0
+    with pairs_only(monkeypatch):
+        mixed = split_nonmanifold(*args)
+    with numpy_only(monkeypatch):
+        want = split_nonmanifold(faces, fcell, cells, nb, solid)
+    for got in ((np.asarray(new), np.asarray(vertex)), split_nonmanifold(*args), mixed):
+        for g, w in zip(got, want, strict=True):
+            assert g.dtype == np.int64
+            np.testing.assert_array_equal(g, w)
+    _assert_repaired(pts, cells, solid, faces, *want)
+
+
+@pytest.mark.parametrize("case", COMPLEXES, ids=[c[0] for c in COMPLEXES])
+def test_manifold_repair_runs_on_consistent_complexes(case):  # type: ignore[no-untyped-def]
+    """The one-call kernel path does not decline a consistent complex (the hand-built cases:
+    edges of 4-8 faces, hull edges, slivers, pinched and C-shaped vertices)."""
+    _, pts, cells, solid = case
+    if not solid.any():
+        return
+    nb, faces, fcell = _outward(pts, cells, solid)
+    done = manifold_mod._kernel_repair().manifold_repair(faces, fcell, cells, nb, solid)
+    assert done is not None and done[3] == 0
+    _assert_repaired(pts, cells, solid, faces, np.asarray(done[0]), np.asarray(done[1]))
+
+
+@settings(max_examples=25, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(n=st.integers(2, 4), p=st.floats(0.3, 0.7), seed=st.integers(0, 2**31 - 1),
+       rotate=st.booleans())
+def test_random_cell_sets_kernel_rounds_equal_numpy(n, p, seed, rotate, monkeypatch):  # type: ignore[no-untyped-def]
+    """Random solid cells of a grid (rotated or not): the three paths agree and the mesh is a
+    closed oriented manifold of the same faces with the solid's volume."""
+    pts, cells, solid = _cell_set(n, p, seed)
+    if rotate:
+        pts = Rotation.random(random_state=seed % 2**32).apply(pts)
+    if not solid.any():
+        return
+    nb, faces, fcell = _outward(pts, cells, solid)
+    got = split_nonmanifold(faces, fcell, cells, nb, solid)
+    with pairs_only(monkeypatch):
+        mixed = split_nonmanifold(faces, fcell, cells, nb, solid)
+    with numpy_only(monkeypatch):
+        want = split_nonmanifold(faces, fcell, cells, nb, solid)
+    for g, m, w in zip(got, mixed, want, strict=True):
+        np.testing.assert_array_equal(g, w)
+        np.testing.assert_array_equal(m, w)
+    assert manifold_mod._kernel_repair().manifold_repair(faces, fcell, cells, nb,
+                                                         solid) is not None
+    _assert_repaired(pts, cells, solid, faces, *want)
