@@ -68,16 +68,16 @@ class TriangleMesh:
         object.__setattr__(self, "faces", f)
         if len(f) and (f.min() < 0 or f.max() >= nv):
             raise ValueError(f"faces index vertices outside 0..{nv - 1}")
-        defaults = {
-            "vertex_ids": (np.full(nv, -1), np.int64, nv),
-            "face_class": (np.full(nf, REGULAR), np.uint8, nf),
-            "face_alpha": (np.full(nf, np.nan), np.float64, nf),
-            "face_component": (np.full(nf, -1), np.int64, nf),
-            "vertex_component": (np.full(nv, -1), np.int64, nv),
+        defaults = {  # (fill value, dtype, rows), made only for a field not given
+            "vertex_ids": (-1, np.int64, nv),
+            "face_class": (REGULAR, np.uint8, nf),
+            "face_alpha": (np.nan, np.float64, nf),
+            "face_component": (-1, np.int64, nf),
+            "vertex_component": (-1, np.int64, nv),
         }
-        for name, (default, dtype, size) in defaults.items():
+        for name, (fill, dtype, size) in defaults.items():
             val = getattr(self, name)
-            arr = readonly(default if val is None else val, dtype)
+            arr = readonly(np.full(size, fill) if val is None else val, dtype)
             if len(arr) != size:
                 raise ValueError(f"{name} has {len(arr)} rows, expected {size}")
             object.__setattr__(self, name, arr)

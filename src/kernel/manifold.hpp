@@ -295,17 +295,18 @@ std::int64_t vertex_count(const J* faces, std::int64_t nh) {
 // The fans: lab[c] (3 F) the smallest corner of c's orbit under "next corner around the
 // vertex" (next(c) = the corner after twin[c] in its face; a permutation of the corners).
 // Returns whether every orbit stays at one vertex.
-template <class J>
+// (Check false: known, no reads of the faces.)
+template <class J, bool Check = true>
 bool label_fans(const J* faces, std::int64_t nh, const std::int64_t* twin, std::int64_t* lab) {
   for (std::int64_t c = 0; c < nh; ++c) lab[c] = -1;
   bool same_vertex = true;
   for (std::int64_t c = 0; c < nh; ++c) {
     if (lab[c] >= 0) continue;
-    const J vc = faces[c];
+    const J vc = Check ? faces[c] : J(0);
     std::int64_t d = c;
     do {
       lab[d] = c;
-      same_vertex &= faces[d] == vc;
+      if (Check) same_vertex &= faces[d] == vc;
       const std::int64_t t = twin[d];
       d = t - t % 3 + (t % 3 + 1) % 3;
     } while (d != c);
@@ -701,34 +702,58 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
 template <class J, class K>
 void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std::int64_t* twin,
                        std::vector<std::int64_t>& group_h, std::vector<std::size_t>& gbeg,
-                       std::vector<std::int64_t>& fwd, std::int64_t& single) {
+                       std::vector<std::int64_t>& fwd, std::int64_t& single,
+                       std::int64_t& same_way) {
   const std::int64_t nh = 3 * nf;
-  std::vector<std::int64_t> start(static_cast<std::size_t>(nl) + 1);
+  auto dst = [](std::int64_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
+  // graph.hpp's group_by_edge, with the direction of each half-edge (src > dst in the new
+  // numbers) in the low bit of its entry (K holds 2 nh), so that the two half-edges of an
+  // edge of two faces are known to run opposite ways without reading the faces again.
+  std::vector<K> start(static_cast<std::size_t>(nl) + 1, 0);
+  for (std::int64_t h = 0; h < nh; ++h) {
+    const K sv = loc[std::size_t(h)], dv = loc[std::size_t(dst(h))];
+    ++start[std::size_t(sv < dv ? sv : dv) + 1];
+  }
+  for (std::size_t v = 0; v < std::size_t(nl); ++v) start[v + 1] += start[v];
   Buf<HalfEdgeKey<K>> ent(static_cast<std::size_t>(nh), 0);
-  auto ends = [&](std::int64_t h, std::int64_t& s, std::int64_t& d) {
-    s = std::int64_t(loc[std::size_t(h)]);
-    d = std::int64_t(loc[std::size_t(h % 3 == 2 ? h - 2 : h + 1)]);
-  };
-  group_by_edge(std::int64_t(nl), nh, ends, start.data(), ent.data());
+  for (std::int64_t h = 0; h < nh; ++h) {
+    const K sv = loc[std::size_t(h)], dv = loc[std::size_t(dst(h))];
+    ent[std::size_t(start[std::size_t(sv < dv ? sv : dv)]++)] = {
+        sv < dv ? dv : sv, K((K(h) << 1) | K(sv > dv))};
+  }
+  std::size_t begin = 0;
+  for (std::size_t v = 0; v < std::size_t(nl); ++v) {
+    const std::size_t end = std::size_t(start[v]);
+    for (std::size_t i = begin + 1; i < end; ++i) {  // stable: buckets hold a dozen entries
+      const HalfEdgeKey<K> e = ent[i];
+      std::size_t j = i;
+      while (j > begin && ent[j - 1].hi > e.hi) {
+        ent[j] = ent[j - 1];
+        --j;
+      }
+      ent[j] = e;
+    }
+    begin = end;
+  }
   REPAIR_TICK("group by edge");
-  std::int64_t i = 0;
-  for (std::int64_t v = 0; v < std::int64_t(nl); ++v) {
-    const std::int64_t end = start[std::size_t(v)];
+  std::size_t i = 0;
+  for (std::size_t v = 0; v < std::size_t(nl); ++v) {
+    const std::size_t end = std::size_t(start[v]);
     while (i < end) {
-      std::int64_t j = i + 1;
-      while (j < end && ent[std::size_t(j)].hi == ent[std::size_t(i)].hi) ++j;
-      const std::int64_t cnt = j - i;
+      std::size_t j = i + 1;
+      while (j < end && ent[j].hi == ent[i].hi) ++j;
+      const std::size_t cnt = j - i;
       if (cnt == 2) {
-        const std::int64_t h0 = std::int64_t(ent[std::size_t(i)].h);
-        const std::int64_t h1 = std::int64_t(ent[std::size_t(i) + 1].h);
+        const std::int64_t h0 = std::int64_t(ent[i].h >> 1), h1 = std::int64_t(ent[i + 1].h >> 1);
         twin[h0] = h1;
         twin[h1] = h0;
+        same_way += (ent[i].h & 1) == (ent[i + 1].h & 1);
       } else if (cnt > 2) {
         gbeg.push_back(group_h.size());
-        for (std::int64_t t = i; t < j; ++t) {
-          const std::int64_t h = std::int64_t(ent[std::size_t(t)].h);
+        for (std::size_t t = i; t < j; ++t) {
+          const std::int64_t h = std::int64_t(ent[t].h >> 1);
           group_h.push_back(h);
-          if (faces[h] < faces[h % 3 == 2 ? h - 2 : h + 1]) fwd.push_back(h);
+          if (faces[h] < faces[dst(h)]) fwd.push_back(h);
         }
       } else {
         ++single;
@@ -798,24 +823,33 @@ bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_fac
   REPAIR_TICK("local ids, twin init");
   std::vector<std::int64_t> group_h, fwd;
   std::vector<std::size_t> gbeg;
-  std::int64_t single = 0;
-  group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, single);
+  std::int64_t single = 0, same_way = 0;
+  group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, single,
+                          same_way);
   REPAIR_TICK("group edges");
-  if (single) return false;
+  if (single || same_way) return false;
   auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
   auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
+  // The solid-wedge walks read the tables only: in chunks on TBB threads (a walk that does not
+  // close throws in its thread; TBB rethrows it here).
   std::vector<std::int64_t> part(fwd.size());
+  const Chunks ch{fwd.size()};
+  for_chunks(ch.count, [&](int c) {
+    for (std::size_t k = ch.lo(c); k < ch.hi(c); ++k) part[k] = fc.solid_twin(fwd[k]);
+  });
   for (std::size_t k = 0; k < fwd.size(); ++k) {
-    const std::int64_t p = fc.solid_twin(fwd[k]);
+    const std::int64_t p = part[k];
     if (p < 0 || src(p) != dst(fwd[k]) || dst(p) != src(fwd[k])) return false;
-    part[k] = p;
   }
   for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(fwd[k])] = part[k];
   for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(part[k])] = fwd[k];
   for (std::size_t k = 0; k < fwd.size(); ++k)  // a partner found twice: overwritten
     if (twin[std::size_t(part[k])] != fwd[k]) return false;
   REPAIR_TICK("solid twins");
-  if (!label_fans(faces, nh, twin.data(), lab.data())) return false;
+  // Every half-edge is now paired with one of the same edge running the other way (the edges
+  // of two faces by same_way, the others by the checks above), so every fan stays at its
+  // vertex.
+  label_fans<J, false>(faces, nh, twin.data(), lab.data());
   REPAIR_TICK("fans");
   std::vector<std::size_t> bad;
   std::vector<std::pair<std::int64_t, std::int64_t>> ends;
@@ -836,7 +870,7 @@ bool repair_mesh(const Faces<I, J>& fc, std::int64_t* new_faces, std::vector<std
                  std::int64_t& rounds, std::int64_t& left) {
   const std::int64_t nh = 3 * fc.nf;
   const std::int64_t nv = vertex_count(fc.faces, nh);
-  if (nh < (std::int64_t(1) << 32) - 1 && nv < (std::int64_t(1) << 32) - 1)
+  if (nh < (std::int64_t(1) << 31) - 1 && nv < (std::int64_t(1) << 32) - 1)
     return repair_mesh_k<I, J, std::uint32_t>(fc, nv, new_faces, vertex, rounds, left);
   return repair_mesh_k<I, J, std::uint64_t>(fc, nv, new_faces, vertex, rounds, left);
 }
@@ -851,34 +885,39 @@ void outward_faces(const R* rows, std::int64_t m, const I* tri_vertices, const I
                    const I* tri_opposite, std::int64_t n_tri, const I* cells, std::int64_t nt,
                    const bool* solid, std::int64_t* faces, std::int64_t* face_cell,
                    std::int64_t* face_opposite) {
-  for (std::int64_t i = 0; i < m; ++i) {
-    std::int64_t r = std::int64_t(rows[i]);
-    if (r < 0) r += n_tri;
-    if (r < 0 || r >= n_tri) out_of_range("rows", i);
-    std::int64_t t0 = std::int64_t(tri_tetra[2 * r]);
-    if (t0 < 0) t0 += nt;  // numpy's negative index, as solid[triangle_cells[:, 0]] reads it
-    if (t0 < 0 || t0 >= nt) out_of_range("triangle_tetra", r);
-    const int side = solid[t0] ? 0 : 1;
-    const std::int64_t cell = std::int64_t(tri_tetra[2 * r + side]);
-    const std::int64_t opp = std::int64_t(tri_opposite[2 * r + side]);
-    if (cell < 0 || cell >= nt) out_of_range("solid cell", r);
-    const I* row = cells + 4 * cell;
-    const std::int64_t seq[4] = {std::int64_t(tri_vertices[3 * r]),
-                                 std::int64_t(tri_vertices[3 * r + 1]),
-                                 std::int64_t(tri_vertices[3 * r + 2]), opp};
-    int pos[4];
-    for (int k = 0; k < 4; ++k)
-      pos[k] = int(std::int64_t(row[1]) == seq[k]) + 2 * int(std::int64_t(row[2]) == seq[k]) +
-               3 * int(std::int64_t(row[3]) == seq[k]);
-    bool odd = false;
-    for (int a = 0; a < 4; ++a)
-      for (int b = a + 1; b < 4; ++b) odd ^= pos[a] > pos[b];
-    faces[3 * i] = seq[0];
-    faces[3 * i + 1] = odd ? seq[1] : seq[2];
-    faces[3 * i + 2] = odd ? seq[2] : seq[1];
-    face_cell[i] = cell;
-    face_opposite[i] = opp;
-  }
+  // Rows are independent: chunks on TBB threads (an index out of range throws in its thread;
+  // TBB rethrows one of them here).
+  const Chunks ch{std::size_t(m)};
+  for_chunks(ch.count, [&](int chunk) {
+    for (std::int64_t i = std::int64_t(ch.lo(chunk)); i < std::int64_t(ch.hi(chunk)); ++i) {
+      std::int64_t r = std::int64_t(rows[i]);
+      if (r < 0) r += n_tri;
+      if (r < 0 || r >= n_tri) out_of_range("rows", i);
+      std::int64_t t0 = std::int64_t(tri_tetra[2 * r]);
+      if (t0 < 0) t0 += nt;  // numpy's negative index, as solid[triangle_cells[:, 0]] reads it
+      if (t0 < 0 || t0 >= nt) out_of_range("triangle_tetra", r);
+      const int side = solid[t0] ? 0 : 1;
+      const std::int64_t cell = std::int64_t(tri_tetra[2 * r + side]);
+      const std::int64_t opp = std::int64_t(tri_opposite[2 * r + side]);
+      if (cell < 0 || cell >= nt) out_of_range("solid cell", r);
+      const I* row = cells + 4 * cell;
+      const std::int64_t seq[4] = {std::int64_t(tri_vertices[3 * r]),
+                                   std::int64_t(tri_vertices[3 * r + 1]),
+                                   std::int64_t(tri_vertices[3 * r + 2]), opp};
+      int pos[4];
+      for (int k = 0; k < 4; ++k)
+        pos[k] = int(std::int64_t(row[1]) == seq[k]) + 2 * int(std::int64_t(row[2]) == seq[k]) +
+                 3 * int(std::int64_t(row[3]) == seq[k]);
+      bool odd = false;
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) odd ^= pos[a] > pos[b];
+      faces[3 * i] = seq[0];
+      faces[3 * i + 1] = odd ? seq[1] : seq[2];
+      faces[3 * i + 2] = odd ? seq[2] : seq[1];
+      face_cell[i] = cell;
+      face_opposite[i] = opp;
+    }
+  });
 }
 
 }  // namespace repair
