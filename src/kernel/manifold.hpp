@@ -550,8 +550,10 @@ constexpr std::int64_t kMaxRounds = 96;
 template <class I, class J>
 std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
                            const std::vector<std::int64_t>& group_h,
-                           const std::vector<std::size_t>& gbeg, std::vector<std::size_t> bad,
-                           std::int64_t& left) {
+                           const std::vector<std::size_t>& gbeg,
+                           const std::vector<std::int64_t>& glo,
+                           const std::vector<std::int64_t>& ghi, std::int64_t nl,
+                           std::vector<std::size_t> bad, std::int64_t& left) {
   left = 0;
   if (bad.empty()) return 0;
   const J* faces = fc.faces;
@@ -562,36 +564,27 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
     return t - t % 3 + (t % 3 + 1) % 3;
   };
   const std::size_t ng = gbeg.size() - 1;
-  // The solid pairing (choice 0) of their half-edges, before any round rewrites twin[].
-  std::vector<std::int64_t> solid_pair(group_h.size());
-  for (std::size_t i = 0; i < group_h.size(); ++i) solid_pair[i] = twin[group_h[i]];
-  // The edges at every vertex (a counting sort of both ends of every edge).
-  std::int64_t nv = 0;
-  std::vector<std::int64_t> end_a(ng), end_b(ng);
+  // The edges at every vertex: a counting sort of both ends (glo, ghi: the grouping's vertex
+  // numbers) of every edge.
+  std::vector<std::int64_t> vstart(std::size_t(nl) + 1, 0);
   for (std::size_t g = 0; g < ng; ++g) {
-    const std::int64_t h = group_h[gbeg[g]];
-    end_a[g] = std::int64_t(faces[h]);
-    end_b[g] = dst(h);
-    nv = std::max(nv, std::max(end_a[g], end_b[g]) + 1);
+    ++vstart[std::size_t(glo[g]) + 1];
+    ++vstart[std::size_t(ghi[g]) + 1];
   }
-  std::vector<std::int64_t> vstart(std::size_t(nv) + 1, 0);
-  for (std::size_t g = 0; g < ng; ++g) {
-    ++vstart[std::size_t(end_a[g]) + 1];
-    ++vstart[std::size_t(end_b[g]) + 1];
-  }
-  for (std::int64_t v = 0; v < nv; ++v) vstart[std::size_t(v) + 1] += vstart[std::size_t(v)];
+  for (std::int64_t v = 0; v < nl; ++v) vstart[std::size_t(v) + 1] += vstart[std::size_t(v)];
   std::vector<std::int64_t> fill(vstart.begin(), vstart.end() - 1);
   std::vector<std::int64_t> vedges(2 * ng);
   for (std::size_t g = 0; g < ng; ++g) {
-    vedges[std::size_t(fill[std::size_t(end_a[g])]++)] = std::int64_t(g);
-    vedges[std::size_t(fill[std::size_t(end_b[g])]++)] = std::int64_t(g);
+    vedges[std::size_t(fill[std::size_t(glo[g])]++)] = std::int64_t(g);
+    vedges[std::size_t(fill[std::size_t(ghi[g])]++)] = std::int64_t(g);
   }
   // Per edge: its choice, its half-edges in cyclic order (cyc[gbeg[g] + i]; size -1 until
   // made, 0 where the walk did not close), the round it was last queued for a check.
   std::vector<std::int64_t> choice(ng, 0), cyc(group_h.size());
   std::vector<std::int64_t> size(ng, -1), stamp(ng, -1);
   // manifold._cyclic for edge g: from its first half-edge, alternately across the solid and
-  // the empty wedge.  False: leave it to numpy.
+  // the empty wedge.  False: leave it to numpy.  (Made when g is first crowded, before any
+  // round re-pairs it: twin[] still holds its solid pairing, choice 0.)
   auto cyclic = [&](std::size_t g) -> bool {
     const std::size_t b = gbeg[g], e = gbeg[g + 1];
     const std::int64_t n = std::int64_t(e - b);
@@ -606,7 +599,7 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
       cyc[b + std::size_t(step)] = group_h[b + std::size_t(cur)];
       std::int64_t nxt;
       if (step % 2 == 0) {
-        nxt = index(solid_pair[b + std::size_t(cur)]);
+        nxt = index(twin[group_h[b + std::size_t(cur)]]);
       } else {
         std::int64_t t;
         try {
@@ -645,7 +638,8 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
     for (const std::size_t g : bad)
       if (size[g] < 0 && !cyclic(g)) return -1;
     for (const std::size_t g : bad) {
-      choice[g] += round_step(rnd, std::min(end_a[g], end_b[g]), std::max(end_a[g], end_b[g]));
+      const std::int64_t h0 = group_h[gbeg[g]], a = std::int64_t(faces[h0]), d = dst(h0);
+      choice[g] += round_step(rnd, std::min(a, d), std::max(a, d));
       const std::size_t b = gbeg[g];
       const std::int64_t n = size[g];
       for (std::int64_t i = 0; i < n; ++i)
@@ -674,7 +668,7 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
     // Check the edges at the vertices of the bad ones (the others keep their verdict).
     check.clear();
     for (const std::size_t g : bad)
-      for (const std::int64_t v : {end_a[g], end_b[g]})
+      for (const std::int64_t v : {glo[g], ghi[g]})
         for (std::int64_t k = vstart[std::size_t(v)]; k < vstart[std::size_t(v) + 1]; ++k) {
           const std::size_t g2 = std::size_t(vedges[std::size_t(k)]);
           if (stamp[g2] == rnd) continue;
@@ -702,7 +696,8 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
 template <class J, class K>
 void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std::int64_t* twin,
                        std::vector<std::int64_t>& group_h, std::vector<std::size_t>& gbeg,
-                       std::vector<std::int64_t>& fwd, std::int64_t& single,
+                       std::vector<std::int64_t>& fwd, std::vector<std::int64_t>& glo,
+                       std::vector<std::int64_t>& ghi, std::int64_t& single,
                        std::int64_t& same_way) {
   const std::int64_t nh = 3 * nf;
   auto dst = [](std::int64_t h) { return h % 3 == 2 ? h - 2 : h + 1; };
@@ -750,6 +745,8 @@ void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std:
         same_way += (ent[i].h & 1) == (ent[i + 1].h & 1);
       } else if (cnt > 2) {
         gbeg.push_back(group_h.size());
+        glo.push_back(std::int64_t(v));
+        ghi.push_back(std::int64_t(ent[i].hi));
         for (std::size_t t = i; t < j; ++t) {
           const std::int64_t h = std::int64_t(ent[t].h >> 1);
           group_h.push_back(h);
@@ -821,11 +818,11 @@ bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_fac
   Buf<std::int64_t> twin(std::size_t(nh), 0), lab(std::size_t(nh), 0);
   for (std::int64_t h = 0; h < nh; ++h) twin[std::size_t(h)] = h;
   REPAIR_TICK("local ids, twin init");
-  std::vector<std::int64_t> group_h, fwd;
+  std::vector<std::int64_t> group_h, fwd, glo, ghi;
   std::vector<std::size_t> gbeg;
   std::int64_t single = 0, same_way = 0;
-  group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, single,
-                          same_way);
+  group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, glo,
+                          ghi, single, same_way);
   REPAIR_TICK("group edges");
   if (single || same_way) return false;
   auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
@@ -857,7 +854,8 @@ bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_fac
     if (crowded_edge(twin.data(), lab.data(), group_h.data(), gbeg[g], gbeg[g + 1], ends))
       bad.push_back(g);
   REPAIR_TICK("crowded");
-  rounds = repair_rounds(fc, twin.data(), lab.data(), group_h, gbeg, std::move(bad), left);
+  rounds = repair_rounds(fc, twin.data(), lab.data(), group_h, gbeg, glo, ghi, std::int64_t(nl),
+                         std::move(bad), left);
   REPAIR_TICK("rounds");
   if (rounds < 0) return false;
   number_copies_local(faces, nh, nv, vid.data(), loc.data(), nl, lab.data(), new_faces, vertex);
