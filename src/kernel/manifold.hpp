@@ -72,7 +72,7 @@ struct Faces {
   const std::int8_t* local;  // nf entries
   const std::int32_t* map;   // 4 nt entries
   // Or (map null) the faces of every cell as lists: first[c] its last face (-1: none),
-  // chain[f] the face of f's cell before f (-1: none); see build_lists.
+  // chain[f] the face of f's cell before f (-1: none): the second constructor.
   const std::int32_t* first = nullptr;
   const std::int32_t* chain = nullptr;
 
@@ -349,14 +349,12 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
   const J* faces = fc.faces;
   const std::int64_t nv = vertex_count(faces, nh);
   for (std::int64_t h = 0; h < nh; ++h) twin[h] = h;
-  REPAIR_TICK("vertex count, twin init");
   lost = 0;
   std::vector<std::int64_t> fwd;
   if (nh < (std::int64_t(1) << 32) && nv < (std::int64_t(1) << 32))
     group_edges<J, std::uint32_t>(faces, fc.nf, nv, twin, group_h, group_id, fwd, lost);
   else
     group_edges<J, std::uint64_t>(faces, fc.nf, nv, twin, group_h, group_id, fwd, lost);
-  REPAIR_TICK("group edges");
   std::vector<std::int64_t> part(fwd.size());
   for (std::size_t i = 0; i < fwd.size(); ++i) part[i] = fc.solid_twin(fwd[i]);
   for (std::size_t i = 0; i < fwd.size(); ++i)
@@ -367,7 +365,6 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
     else
       ++lost;
   }
-  REPAIR_TICK("solid twins");
   std::int64_t not_involution = 0;
   for (std::int64_t h = 0; h < nh; ++h)
     if (twin[twin[h]] != h) ++not_involution;
@@ -386,9 +383,7 @@ bool pair_half_edges(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* la
       x = 1;
     }
   }
-  REPAIR_TICK("involution");
   label_fans(faces, nh, twin, lab);
-  REPAIR_TICK("fans");
   // manifold._crowded on every group: the edges whose pairs (one half-edge h < twin[h] each)
   // still join the same two vertex copies, ascending.
   std::vector<std::pair<std::int64_t, std::int64_t>> ends;
@@ -730,7 +725,7 @@ void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std:
     }
     begin = end;
   }
-  REPAIR_TICK("group by edge");
+  REPAIR_TICK("sort half-edges by edge");
   std::size_t i = 0;
   for (std::size_t v = 0; v < std::size_t(nl); ++v) {
     const std::size_t end = std::size_t(start[v]);
@@ -817,13 +812,13 @@ bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_fac
   }
   Buf<std::int64_t> twin(std::size_t(nh), 0), lab(std::size_t(nh), 0);
   for (std::int64_t h = 0; h < nh; ++h) twin[std::size_t(h)] = h;
-  REPAIR_TICK("local ids, twin init");
+  REPAIR_TICK("renumber vertices");
   std::vector<std::int64_t> group_h, fwd, glo, ghi;
   std::vector<std::size_t> gbeg;
   std::int64_t single = 0, same_way = 0;
   group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, glo,
                           ghi, single, same_way);
-  REPAIR_TICK("group edges");
+  REPAIR_TICK("pair two-face edges");
   if (single || same_way) return false;
   auto src = [&](std::int64_t h) { return std::int64_t(faces[h]); };
   auto dst = [&](std::int64_t h) { return std::int64_t(faces[h % 3 == 2 ? h - 2 : h + 1]); };
