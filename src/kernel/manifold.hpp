@@ -295,9 +295,9 @@ std::int64_t vertex_count(const J* faces, std::int64_t nh) {
 // The fans: lab[c] (3 F) the smallest corner of c's orbit under "next corner around the
 // vertex" (next(c) = the corner after twin[c] in its face; a permutation of the corners).
 // Returns whether every orbit stays at one vertex.
-// (Check false: known, no reads of the faces.)
-template <class J, bool Check = true>
-bool label_fans(const J* faces, std::int64_t nh, const std::int64_t* twin, std::int64_t* lab) {
+// (Check false: known, no reads of the faces.)  T: int64, or int32 when 3 F fits.
+template <class J, bool Check = true, class T>
+bool label_fans(const J* faces, std::int64_t nh, const T* twin, T* lab) {
   for (std::int64_t c = 0; c < nh; ++c) lab[c] = -1;
   bool same_vertex = true;
   for (std::int64_t c = 0; c < nh; ++c) {
@@ -305,7 +305,7 @@ bool label_fans(const J* faces, std::int64_t nh, const std::int64_t* twin, std::
     const J vc = Check ? faces[c] : J(0);
     std::int64_t d = c;
     do {
-      lab[d] = c;
+      lab[d] = T(c);
       if (Check) same_vertex &= faces[d] == vc;
       const std::int64_t t = twin[d];
       d = t - t % 3 + (t % 3 + 1) % 3;
@@ -316,8 +316,9 @@ bool label_fans(const J* faces, std::int64_t nh, const std::int64_t* twin, std::
 
 // manifold._crowded on one edge: the half-edges group_h[b, e) of one edge; true when two of its
 // pairs (one half-edge h < twin[h] each) join the same two vertex copies.
-inline bool crowded_edge(const std::int64_t* twin, const std::int64_t* lab,
-                         const std::int64_t* group_h, std::size_t b, std::size_t e,
+template <class T>
+bool crowded_edge(const T* twin, const T* lab, const std::int64_t* group_h, std::size_t b,
+                  std::size_t e,
                          std::vector<std::pair<std::int64_t, std::int64_t>>& ends) {
   ends.clear();
   bool same = false;
@@ -542,8 +543,8 @@ constexpr std::int64_t kMaxRounds = 96;
 // edge's half-edges or does not close, faces around an edge that do not alternate in
 // direction, an empty-wedge walk that throws: the caller then runs numpy's rounds, which
 // decide (the same result where this returns >= 0, tests/test_mesh_kernel.py).
-template <class I, class J>
-std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64_t* lab,
+template <class I, class J, class T>
+std::int64_t repair_rounds(const Faces<I, J>& fc, T* twin, T* lab,
                            const std::vector<std::int64_t>& group_h,
                            const std::vector<std::size_t>& gbeg,
                            const std::vector<std::int64_t>& glo,
@@ -638,7 +639,7 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
       const std::size_t b = gbeg[g];
       const std::int64_t n = size[g];
       for (std::int64_t i = 0; i < n; ++i)
-        twin[cyc[b + std::size_t(i)]] = cyc[b + std::size_t(match_partner(n, choice[g], i))];
+        twin[cyc[b + std::size_t(i)]] = T(cyc[b + std::size_t(match_partner(n, choice[g], i))]);
     }
     // Relabel the fans through the re-paired corners (every corner of a bad edge's
     // half-edges, at its source): each by its smallest corner, as before; each fan once (its
@@ -656,10 +657,10 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
           d = next(d);
           if (std::int64_t(orbit.size()) > nh) return -1;
         } while (d != c);
-        for (const std::int64_t o : orbit) lab[o] = -1 - m;
+        for (const std::int64_t o : orbit) lab[o] = T(-1 - m);
         touched.insert(touched.end(), orbit.begin(), orbit.end());
       }
-    for (const std::int64_t o : touched) lab[o] = -1 - lab[o];
+    for (const std::int64_t o : touched) lab[o] = T(-1 - lab[o]);
     // Check the edges at the vertices of the bad ones (the others keep their verdict).
     check.clear();
     for (const std::size_t g : bad)
@@ -688,8 +689,8 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, std::int64_t* twin, std::int64
 // follows the cells, which CGAL sorts along a space-filling curve) fall in nearby buckets of
 // the counting sort and its scatter stays in cache (the input ids are in the points' order,
 // random in space): loc[h] is the new number of faces[h], nl how many there are.
-template <class J, class K>
-void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std::int64_t* twin,
+template <class J, class K, class T>
+void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, T* twin,
                        std::vector<std::int64_t>& group_h, std::vector<std::size_t>& gbeg,
                        std::vector<std::int64_t>& fwd, std::vector<std::int64_t>& glo,
                        std::vector<std::int64_t>& ghi, std::int64_t& single,
@@ -735,8 +736,8 @@ void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std:
       const std::size_t cnt = j - i;
       if (cnt == 2) {
         const std::int64_t h0 = std::int64_t(ent[i].h >> 1), h1 = std::int64_t(ent[i + 1].h >> 1);
-        twin[h0] = h1;
-        twin[h1] = h0;
+        twin[h0] = T(h1);
+        twin[h1] = T(h0);
         same_way += (ent[i].h & 1) == (ent[i + 1].h & 1);
       } else if (cnt > 2) {
         gbeg.push_back(group_h.size());
@@ -760,9 +761,9 @@ void group_edges_local(const J* faces, std::int64_t nf, const K* loc, K nl, std:
 // made them, so no check), counting the roots per renumbered vertex (loc[], vid[] as
 // repair_mesh_k made them: nearby counters for nearby faces) instead of per input vertex.
 // The same numbering: by input vertex, then by first corner.
-template <class J, class K>
+template <class J, class K, class T>
 void number_copies_local(const J* faces, std::int64_t nh, std::int64_t nv, const K* vid,
-                         const K* loc, K nl, const std::int64_t* lab, std::int64_t* new_faces,
+                         const K* loc, K nl, const T* lab, std::int64_t* new_faces,
                          std::vector<std::int64_t>& vertex) {
   std::vector<std::int64_t> base(static_cast<std::size_t>(nl), 0);
   for (std::int64_t c = 0; c < nh; ++c)
@@ -795,7 +796,7 @@ void number_copies_local(const J* faces, std::int64_t nh, std::int64_t nv, const
 // what repair_rounds checks: the caller then runs the passes one by one (manifold_pairs and
 // numpy's rounds), which decide.  Where this returns true, twin[] and lab[] are those of
 // pair_half_edges (the same assignments, none of them overwritten), so the result is the same.
-template <class I, class J, class K>
+template <class I, class J, class K, class T>
 bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_faces,
                    std::vector<std::int64_t>& vertex, std::int64_t& rounds, std::int64_t& left) {
   const std::int64_t nh = 3 * fc.nf;
@@ -810,13 +811,15 @@ bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_fac
     if (x == none) x = nl++;
     loc[std::size_t(h)] = x;
   }
-  Buf<std::int64_t> twin(std::size_t(nh), 0), lab(std::size_t(nh), 0);
-  for (std::int64_t h = 0; h < nh; ++h) twin[std::size_t(h)] = h;
+  // twin[] and the fan labels lab[] in T (int32 where the corners fit: half the memory, so
+  // half the first touches, of int64)
+  Buf<T> twin(std::size_t(nh), 0), lab(std::size_t(nh), 0);
+  for (std::int64_t h = 0; h < nh; ++h) twin[std::size_t(h)] = T(h);
   REPAIR_TICK("renumber vertices");
   std::vector<std::int64_t> group_h, fwd, glo, ghi;
   std::vector<std::size_t> gbeg;
   std::int64_t single = 0, same_way = 0;
-  group_edges_local<J, K>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, glo,
+  group_edges_local<J, K, T>(faces, fc.nf, loc.data(), nl, twin.data(), group_h, gbeg, fwd, glo,
                           ghi, single, same_way);
   REPAIR_TICK("pair two-face edges");
   if (single || same_way) return false;
@@ -833,8 +836,8 @@ bool repair_mesh_k(const Faces<I, J>& fc, std::int64_t nv, std::int64_t* new_fac
     const std::int64_t p = part[k];
     if (p < 0 || src(p) != dst(fwd[k]) || dst(p) != src(fwd[k])) return false;
   }
-  for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(fwd[k])] = part[k];
-  for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(part[k])] = fwd[k];
+  for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(fwd[k])] = T(part[k]);
+  for (std::size_t k = 0; k < fwd.size(); ++k) twin[std::size_t(part[k])] = T(fwd[k]);
   for (std::size_t k = 0; k < fwd.size(); ++k)  // a partner found twice: overwritten
     if (twin[std::size_t(part[k])] != fwd[k]) return false;
   REPAIR_TICK("solid twins");
@@ -864,8 +867,10 @@ bool repair_mesh(const Faces<I, J>& fc, std::int64_t* new_faces, std::vector<std
   const std::int64_t nh = 3 * fc.nf;
   const std::int64_t nv = vertex_count(fc.faces, nh);
   if (nh < (std::int64_t(1) << 31) - 1 && nv < (std::int64_t(1) << 32) - 1)
-    return repair_mesh_k<I, J, std::uint32_t>(fc, nv, new_faces, vertex, rounds, left);
-  return repair_mesh_k<I, J, std::uint64_t>(fc, nv, new_faces, vertex, rounds, left);
+    return repair_mesh_k<I, J, std::uint32_t, std::int32_t>(fc, nv, new_faces, vertex, rounds,
+                                                            left);
+  return repair_mesh_k<I, J, std::uint64_t, std::int64_t>(fc, nv, new_faces, vertex, rounds,
+                                                          left);
 }
 
 // boundary.boundary_faces with an exact triangulation (orient.outward_flip, exact=True): for
