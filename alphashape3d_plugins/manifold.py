@@ -523,6 +523,23 @@ def round_step(rnd: int, lo: NDArray[np.int64], hi: NDArray[np.int64]) -> NDArra
     rounds (``manifold.hpp`` ``round_step``) draw the same steps however they number or visit
     the edges. (It replaced draws from numpy's seeded generator, which only numpy could
     reproduce.)
+
+    Parameters
+    ----------
+    rnd : int
+        The round, from 0.
+    lo, hi : ndarray of int, shape (m,)
+        The smaller and the larger vertex id of each edge.
+
+    Returns
+    -------
+    ndarray of int64, shape (m,)
+        The steps, in ``[1, 2**20 - 1]``.
+
+    References
+    ----------
+    G. L. Steele, D. Lea and C. H. Flood, Fast splittable pseudorandom number generators,
+    OOPSLA 2014, https://doi.org/10.1145/2660193.2660195 (splitmix64).
     """
     lo = np.asarray(lo, dtype=np.int64)
     if rnd < 2:

@@ -6,7 +6,10 @@
 // IndexError (the same arithmetic, including on tables that are not consistent: the "0 when
 // absent" column of manifold._local, the sums that give a cell's fourth vertex, the last write
 // winning), so that the numpy code stays the fallback and the oracle.  Indices out of range
-// throw std::invalid_argument (the Python wrappers then run the numpy code).
+// throw std::invalid_argument (the Python wrappers then run the numpy code).  The exception is
+// repair_mesh (all of split_nonmanifold in one call), which computes the same where the table
+// is a consistent complex and declines (returns false) wherever it is not, so that the passes
+// one by one decide there.
 //
 // Index arrays: the cell tables (cells, neighbours) of type I, the faces and their cells of
 // type J, each int32 or int64.
