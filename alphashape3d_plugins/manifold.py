@@ -632,9 +632,10 @@ def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
     if not len(faces):
         return faces.reshape(0, 3), np.zeros(0, dtype=np.int64)
     kernel = _kernel_repair()
-    whole = _repair_kernel(kernel, faces, face_cell, cells, neighbors, solid)
-    if whole is not None:
-        return whole
+    if empty_twin is None:  # (the one call walks the empty wedges in the given cells)
+        whole = _repair_kernel(kernel, faces, face_cell, cells, neighbors, solid)
+        if whole is not None:
+            return whole
     n_vertices = int(faces.max()) + 1
     paired = _pairs_kernel(kernel, faces, face_cell, cells, neighbors, solid)
     empty: Callable[[NDArray[np.int64]], NDArray[np.int64]]

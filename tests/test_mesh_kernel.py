@@ -330,7 +330,7 @@ def test_splitmix64_reference_and_round_step_rule():
 
 #: Random cell sets of Freudenthal grids whose repair takes several rounds (the later rounds
 #: step by round_step's hash): (cubes per side, solid fraction, seed) and the rounds taken.
-MULTI_ROUND = [((4, 0.5, 13), 15), ((4, 0.6, 36), 8), ((5, 0.6, 20), 6), ((6, 0.6, 25), 21)]
+MULTI_ROUND = [((4, 0.5, 13), 15), ((4, 0.6, 36), 8), ((6, 0.6, 41), 12), ((6, 0.6, 25), 21)]
 
 
 def _cell_set(n: int, p: float, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

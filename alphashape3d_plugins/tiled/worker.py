@@ -14,9 +14,9 @@ tetrahedra with radius <= alpha_max, and per core point its vertex interval. All
 cells are not kept by the build: the first ``contains`` (point location) triangulates the
 tile's points again (the same kernel on the same points gives the same cells) and keeps them
 in the tile's folder; the manifold mesh uses them, or triangulates only the points near its
-crowded edges when those are few (:func:`empty_twins_tile`). Interval ends above alpha_max and the top end of hull simplices
-are stored as ``inf`` ("above alpha_max"): they are not decided locally, and no state at an
-alpha <= alpha_max depends on them (docs/scale.md).
+crowded edges when those are few (:func:`empty_twins_tile`). Interval ends above alpha_max
+and the top end of hull simplices are stored as ``inf`` ("above alpha_max"): they are not
+decided locally, and no state at an alpha <= alpha_max depends on them (docs/scale.md).
 
 For the manifold mesh, the tile that owns an edge of more than two boundary faces walks the
 empty wedges round it in its own cells (:func:`empty_twins_tile`): the one thing the repair

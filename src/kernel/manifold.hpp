@@ -581,9 +581,12 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, T* twin, T* lab,
   // made, 0 where the walk did not close), the round it was last queued for a check.
   std::vector<std::int64_t> choice(ng, 0), cyc(group_h.size());
   std::vector<std::int64_t> size(ng, -1), stamp(ng, -1);
-  // manifold._cyclic for edge g: from its first half-edge, alternately across the solid and
-  // the empty wedge.  False: leave it to numpy.  (Made when g is first crowded, before any
-  // round re-pairs it: twin[] still holds its solid pairing, choice 0.)
+  // manifold._cyclic for edge g: from the half-edge whose face's third vertex (off the edge)
+  // is smallest, alternately across the solid and the empty wedge; the cycle, and so the
+  // matchings numbered from its start, then do not depend on the order of the faces (the
+  // tiled mesh's come in another order).  False: leave it to numpy.  (Made when g is first
+  // crowded, before any round re-pairs it: twin[] still holds its solid pairing, choice 0.)
+  auto third = [&](std::int64_t h) { return std::int64_t(faces[h - h % 3 + (h % 3 + 2) % 3]); };
   auto cyclic = [&](std::size_t g) -> bool {
     const std::size_t b = gbeg[g], e = gbeg[g + 1];
     const std::int64_t n = std::int64_t(e - b);
@@ -592,7 +595,12 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, T* twin, T* lab,
         if (group_h[j] == h) return std::int64_t(j - b);
       return -2;
     };
-    std::int64_t cur = 0;
+    std::int64_t first = 0, lowest = third(group_h[b]);
+    for (std::size_t j = b + 1; j < e; ++j) {
+      const std::int64_t x = third(group_h[j]);
+      if (x < lowest) lowest = x, first = std::int64_t(j - b);
+    }
+    std::int64_t cur = first;
     for (std::int64_t step = 0; step < n; ++step) {
       if (cur < 0) break;
       cyc[b + std::size_t(step)] = group_h[b + std::size_t(cur)];
@@ -611,7 +619,7 @@ std::int64_t repair_rounds(const Faces<I, J>& fc, T* twin, T* lab,
       if (nxt == -2) return false;
       cur = nxt;
     }
-    if (cur != 0) {
+    if (cur != first) {
       size[g] = 0;
       return true;
     }
