@@ -93,8 +93,8 @@ def _transform(unique: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArra
 
 def check_extent(unique: NDArray[np.float64]) -> None:
     """Refuse clouds whose bounding box is too small or too large for float64 radii."""
-    lo, hi = bounds(unique)
-    extent = float((0.5 * (hi - lo)).max())
+    low, high = bounds(unique)
+    extent = float((0.5 * (high - low)).max())
     lo, hi = EXTENT_RANGE
     if not lo <= extent <= hi:
         raise ValueError(
