@@ -12,6 +12,7 @@ How degenerate input is triangulated (the tie-break) is written down once, in
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,12 +24,17 @@ from ._geometry import cross, dot
 from .tolerances import TOL
 from .util.arrays import pair_key
 
-__all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_neighbors", "FACE",
+__all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_quality", "orient_cells",
+           "pinched_edges", "cell_neighbors", "FACE",
            "label_components", "label_complex", "kruskal_forest", "weighted_forest",
            "solid_forest", "min_per_node", "classify_faces", "edge_order", "argsort_weights"]
 
+log = logging.getLogger(__name__)
+
 #: |det| below this times the product of the three edge lengths at vertex 0 means "flat".
 FLAT_TOL = TOL.flat
+#: A cell's determinant sign is its orientation only above this quality (see orient_cells).
+ORIENT_TRUST = TOL.orient_trust
 
 
 @dataclass(frozen=True)
@@ -38,7 +44,10 @@ class Triangulation:
     Attributes
     ----------
     tetrahedra : ndarray of int64, shape (T, 4)
-        Vertex indices of every cell, positively oriented: ``det(p1-p0, p2-p0, p3-p0) > 0``.
+        Vertex indices of every cell, consistently oriented (:func:`orient_cells`): two cells
+        sharing a face induce opposite orders on it, and ``det(p1-p0, p2-p0, p3-p0) > 0``
+        for every cell whose volume is not within rounding of zero (a cell that qhull's
+        float64 triangulation folds over, or a flat one, may have ``det <= 0``).
     neighbors : ndarray of int64, shape (T, 4)
         ``neighbors[t, i]`` is the cell across the face opposite vertex ``i``, -1 on the hull.
     tie_break : float
@@ -63,17 +72,168 @@ def signed_volumes6(points: NDArray[np.float64], tets: NDArray[np.int64]) -> NDA
                np.take(points, tets[:, 3], axis=0) - a)
 
 
-def flat_cells(points: NDArray[np.float64], tets: NDArray[np.int64],
-               det6: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
-    """True for cells whose volume is zero to rounding (scale-free test)."""
-    if det6 is None:
-        det6 = signed_volumes6(points, tets)
+def _edge_scale(points: NDArray[np.float64], tets: NDArray[np.int64]) -> NDArray[np.float64]:
+    """``|u| |v| |w|`` of every cell (its edge vectors at vertex 0)."""
     a = points[tets[:, 0]]
     scale2 = np.ones(len(tets))
     for k in (1, 2, 3):
         d = points[tets[:, k]] - a
         scale2 *= dot(d, d)
-    return np.abs(det6) <= FLAT_TOL * np.sqrt(scale2)
+    return np.sqrt(scale2)
+
+
+def flat_cells(points: NDArray[np.float64], tets: NDArray[np.int64],
+               det6: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
+    """True for cells whose volume is zero to rounding (scale-free test)."""
+    if det6 is None:
+        det6 = signed_volumes6(points, tets)
+    return np.abs(det6) <= FLAT_TOL * _edge_scale(points, tets)
+
+
+def cell_quality(points: NDArray[np.float64], tets: NDArray[np.int64],
+                 det6: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """``|det(u, v, w)| / (|u| |v| |w|)`` of every cell (edge vectors at vertex 0): 1 for
+    three orthogonal edges, 0 for a flat cell (0 also for a cell with a repeated point)."""
+    if det6 is None:
+        det6 = signed_volumes6(points, tets)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = np.abs(det6) / _edge_scale(points, tets)
+    return np.where(np.isfinite(q), q, 0.0)
+
+
+def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``."""
+    pos = np.zeros(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
+    for k in range(4):  # column compares (as argmax of cells == seq[:, k], 2.6x faster)
+        s = seq[:, k]
+        for j in (1, 2, 3):
+            pos[:, k] += np.int8(j) * (cells[:, j] == s)
+    odd = np.zeros(len(seq), dtype=bool)
+    for i in range(4):
+        for j in range(i + 1, 4):
+            odd ^= pos[:, i] > pos[:, j]
+    return odd
+
+
+def _mismatch(cells: NDArray[np.int64], a: NDArray[np.int64], j: NDArray[np.int64],
+           b: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """For cells ``b = neighbors[a, j]`` (sharing the face of ``a`` opposite its column
+    ``j``): True where the two rows are *not* consistently oriented, i.e. they induce the same
+    order on the shared face (one of them must swap two vertices). Exact: integers only.
+
+    Consistent means: ``a``'s row with its vertex ``j`` replaced by ``b``'s vertex off the
+    face is an odd permutation of ``b``'s row.
+    """
+    ra, rb = cells[a], cells[b]
+    other = rb.sum(axis=1) - (ra.sum(axis=1) - ra[np.arange(len(a)), j])  # b's vertex off it
+    seq = ra.copy()
+    seq[np.arange(len(a)), j] = other
+    return ~_odd(rb, seq)
+
+
+def _spread(cells: NDArray[np.int64], neighbors: NDArray[np.int64], par: NDArray[np.int8],
+            frontier: NDArray[np.int64]) -> None:
+    """Breadth-first from the cells ``frontier`` (known ``par``): every cell reached across
+    shared faces through cells of unknown parity (-1) takes the parity consistent with the
+    cell it was reached from. In place; work in proportion to the cells reached."""
+    while len(frontier):
+        nb = neighbors[frontier]
+        f, j = np.nonzero((nb >= 0) & (par[np.maximum(nb, 0)] < 0))
+        if not len(f):
+            return
+        b, first = np.unique(nb[f, j], return_index=True)
+        a, j = frontier[f[first]], j[first]
+        par[b] = par[a] ^ _mismatch(cells, a, j, b)
+        frontier = b
+
+
+def _disagreements(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
+                   par: NDArray[np.int8], at: NDArray[np.int64]) -> int:
+    """Faces of the cells ``at`` whose two cells' parities do not make them consistent."""
+    nb = neighbors[at]
+    f, j = np.nonzero(nb >= 0)
+    a, b = at[f], nb[f, j]
+    return int(np.count_nonzero(par[b] != (par[a] ^ _mismatch(cells, a, j, b))))
+
+
+def _orientation_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
+                        det6: NDArray[np.float64], quality: NDArray[np.float64],
+                        trust: float) -> tuple[NDArray[np.int8], int]:
+    """(parity of every row: 1 where it must swap two vertices, faces that disagree)."""
+    par = np.where(quality > trust, (det6 < 0).astype(np.int8), np.int8(-1)).astype(np.int8)
+    loose = np.flatnonzero(par < 0)
+    if not len(loose):
+        return par, 0
+    nb = neighbors[loose]
+    seeds = np.unique(nb[(nb >= 0) & (par[np.maximum(nb, 0)] >= 0)])
+    _spread(cells, neighbors, par, seeds)
+    while (par[loose] < 0).any():  # cells not reached: anchor the best of them, spread again
+        left = loose[par[loose] < 0]
+        best = left[np.argmax(quality[left])]
+        par[best] = det6[best] < 0
+        _spread(cells, neighbors, par, np.array([best]))
+    return par, _disagreements(cells, neighbors, par, loose)
+
+
+def orient_cells(points: NDArray[np.float64], cells: NDArray[np.int64],
+                 neighbors: NDArray[np.int64], det6: NDArray[np.float64] | None = None
+                 ) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+    """The cells' rows (and neighbour columns) in one consistent orientation.
+
+    A cell whose quality (:func:`cell_quality`) exceeds ``TOL.orient_trust`` is oriented by
+    the sign of its determinant. Every other cell takes the orientation consistent with its
+    neighbours across shared faces, spread from those cells (a combinatorial fact of the
+    triangulation: integers only). This matters for a float64 triangulation (qhull): it is a
+    consistent complex, but where it decides nearly degenerate configurations by rounding it
+    may fold over, leaving a *reversed* sliver whose determinant is small and reliably of the
+    wrong sign (measured on jittered grids: relative volumes up to 2e-12, above the flat
+    tolerance ``TOL.flat``), besides flat cells whose sign is noise. Oriented by its sign,
+    such a cell would turn every boundary face it bounds the wrong way. Work in proportion
+    to the cells below the trust level (a screen over all cells, then breadth-first rounds).
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 3)
+    cells, neighbors : ndarray of int, shape (T, 4)
+        The tetrahedra and the cell across the face opposite each vertex (-1 on the hull).
+    det6 : ndarray of float64, shape (T,), optional
+        :func:`signed_volumes6` of the cells, when known.
+
+    Returns
+    -------
+    cells, neighbors : ndarray of int64, shape (T, 4)
+        New arrays: vertices 0 and 1 (and neighbours 0 and 1) swapped where needed.
+    reversed : int
+        Cells above the flat tolerance whose orientation is against their determinant's sign
+        (the folds; 0 for an exact triangulation).
+
+    Notes
+    -----
+    Should the trusted signs themselves disagree across some face (never measured), the
+    orientation is spread from the best cell alone, with a warning; a table that is not
+    orientable at all keeps its determinant signs, with a warning.
+    """
+    cells = np.array(cells, dtype=np.int64, copy=True)
+    neighbors = np.array(neighbors, dtype=np.int64, copy=True)
+    if not len(cells):
+        return cells, neighbors, 0
+    if det6 is None:
+        det6 = signed_volumes6(points, cells)
+    quality = cell_quality(points, cells, det6)
+    par, bad = _orientation_parity(cells, neighbors, det6, quality, ORIENT_TRUST)
+    if bad:
+        log.warning("%d faces between cells whose determinant signs disagree: orienting "
+                    "every cell from the best-shaped one", bad)
+        par, bad = _orientation_parity(cells, neighbors, det6, quality, np.inf)
+        if bad:
+            log.warning("the cells are not an orientable complex (%d faces): each keeps the "
+                        "orientation of its determinant's sign", bad)
+            par = (det6 < 0).astype(np.int8)
+    swap = par == 1
+    cells[swap] = cells[swap][:, [1, 0, 2, 3]]
+    neighbors[swap] = neighbors[swap][:, [1, 0, 2, 3]]
+    reversed_ = int(np.count_nonzero((swap != (det6 < 0)) & (quality > FLAT_TOL)))
+    return cells, neighbors, reversed_
 
 
 #: Face i of a cell is opposite vertex i; its vertices in increasing local order.
@@ -101,6 +261,77 @@ def cell_neighbors(tets: NDArray[np.int64]) -> NDArray[np.int64]:
     out[a] = b // 4
     out[b] = a // 4
     return out.reshape(n_tet, 4)
+
+
+#: The six edges of a cell (local vertex pairs), and for each the two local faces (opposite
+#: the other two vertices) that hold it.
+_EDGES = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]])
+_EDGE_FACES = np.array([[2, 3], [1, 3], [1, 2], [0, 3], [0, 2], [0, 1]])
+
+
+def pinched_edges(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
+                  near: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Edges of the cells ``near`` around which the cells do not form one cycle (or, on the
+    hull, one open chain), and the cells around each.
+
+    In a triangulation of a 3-ball the cells around an edge, linked across the triangles
+    that hold the edge, are one cycle (one chain on the hull). qhull's triangulated output
+    (``Qt``) of merged facets can break that in clusters of flat cells: an edge held by two
+    separate cycles of cells (a *pinched* edge, qhull's "dupridge"), which no pairing of the
+    boundary faces around it can make a 2-manifold. Work in proportion to the cells that share
+    two vertices with the cells ``near`` (one pass over the cells to find them).
+
+    Parameters
+    ----------
+    cells, neighbors : ndarray of int, shape (T, 4)
+    near : ndarray of int, shape (k,)
+        The cells whose edges are examined.
+
+    Returns
+    -------
+    edge : ndarray of int64, shape (m,)
+        For every (pinched edge, cell around it) pair, an id of the edge (0, 1, ...).
+    cell : ndarray of int64, shape (m,)
+        The cell.
+    """
+    none = np.zeros(0, dtype=np.int64)
+    near = np.asarray(near, dtype=np.int64)
+    if not len(near):
+        return none, none
+    n = int(cells.max()) + 1
+    mark = np.zeros(n, dtype=bool)
+    mark[cells[near]] = True
+    cand = np.flatnonzero(np.count_nonzero(mark[cells], axis=1) >= 2)
+    rows = cells[cand]
+    lo = np.minimum(rows[:, _EDGES[:, 0]], rows[:, _EDGES[:, 1]])
+    hi = np.maximum(rows[:, _EDGES[:, 0]], rows[:, _EDGES[:, 1]])
+    key = pair_key(lo, hi, n)  # (c, 6)
+    wanted = np.unique(pair_key(*(np.sort(cells[near][:, _EDGES].reshape(-1, 2), axis=1).T),
+                                n))
+    pos = np.minimum(np.searchsorted(wanted, key), len(wanted) - 1)
+    hit = wanted[pos] == key
+    ci, e = np.nonzero(hit)  # incidences (candidate cell, local edge)
+    eid = pos[ci, e]
+    cell = cand[ci]
+    # node of every incidence, found by (edge id, cell)
+    node_key = eid * np.int64(len(cells)) + cell
+    order = np.argsort(node_key)
+    sorted_key = node_key[order]
+    a_list, b_list = [], []
+    for side in (0, 1):
+        other = neighbors[cell, _EDGE_FACES[e, side]]
+        ok = other >= 0
+        k = eid[ok] * np.int64(len(cells)) + other[ok]
+        at = np.minimum(np.searchsorted(sorted_key, k), len(sorted_key) - 1)
+        found = sorted_key[at] == k
+        a_list.append(np.flatnonzero(ok)[found])
+        b_list.append(order[at[found]])
+    _, lab, _ = label_components(len(cell), np.concatenate(a_list), np.concatenate(b_list))
+    pairs = np.unique(np.c_[eid, lab], axis=0)
+    eids, count = np.unique(pairs[:, 0], return_counts=True)
+    bad = eids[count > 1]
+    sel = np.isin(eid, bad)
+    return np.searchsorted(bad, eid[sel]).astype(np.int64), cell[sel].astype(np.int64)
 
 
 def _kernel_graph() -> Any:

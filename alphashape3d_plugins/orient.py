@@ -2,11 +2,13 @@
 
 A boundary face of a union of tetrahedra points out of its solid cell. That is read off the
 cell's vertex order (exact, no coordinates): :func:`faces_into` says whether a triangle with a
-given opposite vertex faces into a positively oriented cell. The cells' rows are positively
-oriented by the sign of their determinant, which is reliable except for *flat* cells (volume
-zero to rounding, scipy backend only), whose sign is noise: :func:`cell_parity` gives those the
-orientation consistent with their neighbours across shared faces (a combinatorial fact of the
-triangulation), so that every boundary face is oriented consistently with every other.
+given opposite vertex faces into a positively oriented cell. Every spectrum's cells are in one
+consistent orientation (the builders call :func:`~alphashape3d_plugins.delaunay.orient_cells`:
+by the determinant's sign where it is reliable, by the neighbours across shared faces for
+flat cells and for the slivers a float64 triangulation folds over). For rows oriented by their
+signs alone, :func:`cell_parity` gives the cells below that trust level the orientation
+consistent with their neighbours (the same rule, locally), so that every boundary face is
+oriented consistently with every other.
 
 :func:`orient_sheets` orients the faces of open sheets (the singular triangles of the general
 mode), where there is no cell to read an orientation from.
@@ -17,24 +19,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .delaunay import FLAT_TOL, flat_cells, signed_volumes6
+from .delaunay import ORIENT_TRUST, _odd, cell_quality, signed_volumes6
 from .mesh import half_edges
 
 __all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
-
-
-def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``."""
-    pos = np.zeros(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
-    for k in range(4):  # column compares (as argmax of cells == seq[:, k], 2.6x faster)
-        s = seq[:, k]
-        for j in (1, 2, 3):
-            pos[:, k] += np.int8(j) * (cells[:, j] == s)
-    odd = np.zeros(len(seq), dtype=bool)
-    for i in range(4):
-        for j in range(i + 1, 4):
-            odd ^= pos[:, i] > pos[:, j]
-    return odd
 
 
 def faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArray[np.int64]
@@ -63,14 +51,18 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
                 points: NDArray[np.float64], which: NDArray[np.int64],
                 rho: NDArray[np.float64] | None = None) -> NDArray[np.bool_]:
     """For the cells ``which``: True where the row's order is *negatively* oriented in the
-    triangulation's consistent orientation (only flat cells can be).
+    triangulation's consistent orientation (only cells of quality below ``TOL.orient_trust``
+    can be: flat cells and folded slivers, see ``delaunay.orient_cells``; all False for a
+    spectrum's tables, which are consistently oriented already).
 
-    Non-flat cells are taken as positive (their determinant's sign is reliable). A flat cell
-    takes the orientation consistent with an already known neighbour across a shared face:
+    Cells above the trust level are taken as positive (their determinant's sign is reliable).
+    Any other cell takes the orientation consistent with an already known neighbour across a
+    shared face:
     two cells sharing a face are consistently oriented when replacing the vertex opposite the
     face in one row by the other cell's opposite vertex gives an odd permutation of the other
     row. Rounds spread from non-flat cells into clusters of flat ones (a few rounds; work in
-    proportion to the flat cells met). A cluster with no non-flat neighbour keeps its rows.
+    proportion to the cells met below the trust level). A cluster with no trusted neighbour
+    keeps its rows.
 
     Parameters
     ----------
@@ -86,18 +78,18 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
     which = np.asarray(which, dtype=np.int64)
     if not len(which):
         return np.zeros(0, dtype=bool)
-    # Cheap screen first: every edge of a cell is at most its circumdiameter, so a flat cell
-    # has |det| <= FLAT_TOL (2 rho)^3 with rho its circumradius (inf or huge when flat), and
-    # the full scale-free test runs on the few cells that pass the screen.
+    # Cheap screen first: every edge of a cell is at most its circumdiameter, so a cell below
+    # the trust level has |det| <= ORIENT_TRUST (2 rho)^3 with rho its circumradius (inf or
+    # huge when flat), and the full scale-free test runs on the few cells that pass the screen.
     det6 = signed_volumes6(points, cells[which])
     if rho is not None:
-        screen = ~(np.abs(det6) > FLAT_TOL * (2.0 * rho[which]) ** 3)
+        screen = ~(np.abs(det6) > ORIENT_TRUST * (2.0 * rho[which]) ** 3)
     else:
         screen = np.ones(len(which), dtype=bool)
     if not screen.any():
         return np.zeros(len(which), dtype=bool)
     todo = np.unique(which[screen])
-    flat = flat_cells(points, cells[todo])
+    flat = ~(cell_quality(points, cells[todo]) > ORIENT_TRUST)  # "flat": not trusted
     if not flat.any():
         return np.zeros(len(which), dtype=bool)
     # state: -1 not looked at, 0 / 1 known parity, 2 flat with unknown parity
@@ -111,7 +103,7 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
         look = np.unique(nb[nb >= 0])
         look = look[known[look] == -1]
         if len(look):
-            lf = flat_cells(points, cells[look])
+            lf = ~(cell_quality(points, cells[look]) > ORIENT_TRUST)
             known[look] = np.where(lf, 2, 0)
             unknown = np.r_[unknown, look[lf]]
             nb = neighbors[unknown]
@@ -119,7 +111,7 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
         has = ok.any(axis=1)
         if not has.any():
             if not len(look):
-                break  # no progress: a flat cluster without non-flat neighbours
+                break  # no progress: a cluster without trusted neighbours
             continue
         u = unknown[has]
         j = np.argmax(ok[has], axis=1)

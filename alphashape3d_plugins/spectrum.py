@@ -14,7 +14,7 @@ from ._validate import check_alpha, check_alphas, check_count
 from .backends import Backend
 from .backends.contract import FIELDS, SpectrumTables, index_dtype
 from .backends.scipy import delaunay_scipy, spectrum_from_triangulation
-from .delaunay import Triangulation, cell_neighbors, signed_volumes6
+from .delaunay import Triangulation, cell_neighbors, orient_cells
 from .preprocess import Prepared, check_spans_3d, prepare, prepare_given
 from .shape import AlphaShape
 from .tables import EdgeTable, TetrahedronTable, TriangleTable, VertexTable
@@ -240,9 +240,10 @@ class AlphaSpectrum:
         if (srt[:, 1:] == srt[:, :-1]).any():
             raise ValueError("a tetrahedron has a repeated vertex (or two vertices at one point)")
         centred = prep.coords
-        neg = signed_volumes6(centred, cells) < 0
-        cells[neg] = cells[neg][:, [1, 0, 2, 3]]
-        tri = Triangulation(cells, cell_neighbors(cells), 0.0, np.empty((0, 2), np.int64))
+        # one consistent orientation (as the scipy backend's: given cells can come from a
+        # float64 triangulation that folds over at slivers)
+        cells, nbrs, _ = orient_cells(centred, cells, cell_neighbors(cells))
+        tri = Triangulation(cells, nbrs, 0.0, np.empty((0, 2), np.int64))
         spec = cls.__new__(cls)
         spec.point_attributes = dict(point_attributes or {})
         spec.points_perturbed = None

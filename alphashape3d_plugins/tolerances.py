@@ -24,6 +24,10 @@ class Tolerances:
     flat : float
         A cell is flat when ``|det| <= flat * |u||v||w|`` (edge vectors at vertex 0): no
         circumsphere in float64. :mod:`~alphashape3d_plugins.delaunay`, scipy backend.
+    orient_trust : float
+        A cell is oriented by its determinant's sign only when ``|det| > orient_trust *
+        |u||v||w|``; below, by its neighbours (``delaunay.orient_cells``). qhull's folds
+        reach 2e-12 (measured: grids 4^3..6^3 jittered by 0..1e-10, rotated or not).
     ill_conditioned : float
         Cells and triangles whose shape quality (``|det| / |u||v||w|``, ``|u x v| / |u||v|``)
         is below this get their radius again in extended precision. scipy backend.
@@ -47,6 +51,7 @@ class Tolerances:
 
     extent_range: tuple[float, float] = (1e-30, 1e30)
     flat: float = 1e-13
+    orient_trust: float = 1e-9
     ill_conditioned: float = 1e-2
     tie_break_eps: tuple[float, float] = (1e-9, 1e-7)
     qhull_resolution: float = 1e-6

@@ -15,7 +15,12 @@ import numpy as np
 import pytest
 
 from alphashape3d_plugins.boundary import boundary_faces, cell_boundary
-from alphashape3d_plugins.delaunay import cell_neighbors, signed_volumes6
+from alphashape3d_plugins.delaunay import (
+    cell_neighbors,
+    orient_cells,
+    pinched_edges,
+    signed_volumes6,
+)
 from alphashape3d_plugins.manifold import fan_labels, split_nonmanifold
 from alphashape3d_plugins.mesh import TriangleMesh, mesh_topology
 from alphashape3d_plugins.orient import cell_parity, faces_into, outward_flip
@@ -197,6 +202,67 @@ def test_outward_flip_with_a_flat_solid_cell(swap):
     assert flips.dtype == bool and len(flips) == len(tri)
 
 
+def _folded_star(delta: float) -> tuple[np.ndarray, np.ndarray]:
+    """A star whose ring steps back by ``delta`` radians once: the cell (a, b, r1, r2) is a
+    sliver folded over its neighbours (a consistent complex whose realization covers the
+    wedge between 1 - delta and 1 three times), as qhull's float64 triangulation leaves on
+    jittered grids. Its determinant is small and reliably of the sign against the complex."""
+    pts, cells = star([0.0, 1.0, 1.0 - delta, 2.5, 4.0])
+    return pts, cells
+
+
+@pytest.mark.parametrize("delta", [2e-12, 2e-11, 1e-10])
+def test_orient_cells_turns_a_folded_sliver_against_its_sign(delta):
+    pts, by_sign = _folded_star(delta)  # rows oriented by their determinant's sign
+    nb = cell_neighbors(by_sign)
+    det = signed_volumes6(pts, by_sign)
+    assert (det > 0).all() and 1e-13 < det[1] / 4 < 1e-9  # trusted by sign: all but cell 1
+    solid = np.ones(len(by_sign), dtype=bool)
+    tri, tc, to = cell_boundary(by_sign, nb, solid)
+    into = faces_into(by_sign[tc[:, 0]], tri, to[:, 0])
+    faces = np.where(into[:, None], tri[:, [0, 2, 1]], tri)
+    assert mesh_topology(faces, len(pts))["inconsistent_edges"] > 0  # the bug: read by sign
+    cells, nbrs, folds = orient_cells(pts, by_sign, nb)
+    assert folds == 1
+    assert (signed_volumes6(pts, cells) < 0).tolist() == [False, True, False, False, False]
+    np.testing.assert_array_equal(nbrs, cell_neighbors(cells))  # columns moved with the rows
+    mesh, _ = repair(pts, cells, solid)
+    assert_closed_oriented_manifold(mesh)
+    # the fold counts negatively: the mesh encloses the signed sum, the union's volume
+    np.testing.assert_allclose(mesh.volume, signed_volumes6(pts, cells).sum() / 6, rtol=1e-12)
+    # cell_parity applies the same rule to rows oriented by sign: only the fold is reversed
+    par = cell_parity(by_sign, nb, pts, np.arange(len(by_sign)))
+    assert par.tolist() == [False, True, False, False, False]
+
+
+def test_orient_cells_keeps_a_consistent_triangulation():
+    pts, cells, _ = cube_grid(2, 2, 1)
+    nb = cell_neighbors(cells)
+    got, gnb, folds = orient_cells(pts, cells, nb)
+    assert folds == 0
+    np.testing.assert_array_equal(got, cells)
+    np.testing.assert_array_equal(gnb, nb)
+    # rows given in the wrong order are turned back by their (reliable) signs
+    bad = cells.copy()
+    bad[::3] = bad[::3][:, [1, 0, 2, 3]]
+    np.testing.assert_array_equal(orient_cells(pts, bad, cell_neighbors(bad))[0], cells)
+
+
+def test_pinched_edges_finds_an_edge_held_by_two_cycles():
+    pts, one = star(_ring(4))
+    assert not len(pinched_edges(one, cell_neighbors(one), np.arange(len(one)))[0])
+    # a second cycle of cells around the same edge (0, 1), on ring points of its own
+    ring2 = [(1.5 * np.cos(t + 0.3), 1.5 * np.sin(t + 0.3), 0.2) for t in _ring(4)]
+    pts = np.r_[pts, ring2]
+    two = np.r_[one, _orient(pts, np.array([(0, 1, 6 + i, 6 + (i + 1) % 4) for i in range(4)]))]
+    nb = cell_neighbors(two)
+    eid, cell = pinched_edges(two, nb, np.array([5]))  # found from any cell around it
+    assert eid.tolist() == [0] * 8 and sorted(cell.tolist()) == list(range(8))
+    # an open chain on the hull is one component too
+    pts3, chain = star(_ring(6)[:4], closed=False)
+    assert not len(pinched_edges(chain, cell_neighbors(chain), np.arange(len(chain)))[0])
+
+
 # ----------------------------------------------------------------------------- repair
 def _ring(m: int) -> list[float]:
     return list(2 * np.pi * np.arange(m) / m)
@@ -337,7 +403,6 @@ from hypothesis import strategies as st  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from alphashape3d_plugins import AlphaSpectrum, backends  # noqa: E402
-from alphashape3d_plugins.delaunay import flat_cells  # noqa: E402
 from alphashape3d_plugins.tables import INTERIOR, REGULAR  # noqa: E402
 
 SETTINGS = settings(max_examples=12, deadline=None,
@@ -361,11 +426,6 @@ def check_shape_mesh(shape, *, exact: bool = False) -> None:  # type: ignore[no-
     if not mesh.n_faces:
         return
     assert not (np.sort(mesh.faces, axis=1)[:, 1:] == np.sort(mesh.faces, axis=1)[:, :-1]).any()
-    if not exact and not mesh.is_manifold and flat_cells(spec.points,
-                                                         spec.tetrahedra.vertices).any():
-        # docs/limits.md: scipy's flat cells around a vertex that are not a consistent complex
-        # leave it unsplit; the faces above are still exactly the regular triangles
-        return
     assert_closed_oriented_manifold(mesh)
     np.testing.assert_array_equal(mesh.vertices, spec.points[mesh.vertex_ids])
     inside = shape.tetrahedra.state == INTERIOR

@@ -50,7 +50,16 @@ from numpy.typing import NDArray
 from .._geometry import cross as _cross
 from .._geometry import dot as _dot
 from ..delaunay import FACE as _FACE
-from ..delaunay import FLAT_TOL, Triangulation, flat_cells, signed_volumes6
+from ..delaunay import (
+    FLAT_TOL,
+    ORIENT_TRUST,
+    Triangulation,
+    flat_cells,
+    label_components,
+    orient_cells,
+    pinched_edges,
+    signed_volumes6,
+)
 from ..tolerances import TOL
 from ..util.arrays import pair_key
 from .contract import SpectrumTables, index_dtype
@@ -87,6 +96,14 @@ def tetra_circumradius(points: NDArray[np.float64], tets: NDArray[np.int64]
     clusters, hull slivers) lose digits in double; those are solved again in extended
     precision (``np.longdouble``) from the same local coordinates.
     """
+    rho, flat, _ = _tetra_circumradius(points, tets)
+    return rho, flat
+
+
+def _tetra_circumradius(points: NDArray[np.float64], tets: NDArray[np.int64]
+                        ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """:func:`tetra_circumradius` and the quality of every cell (``delaunay.cell_quality``,
+    from the same determinant)."""
     a = points[tets[:, 0]]
     u = points[tets[:, 1]] - a
     v = points[tets[:, 2]] - a
@@ -104,7 +121,7 @@ def tetra_circumradius(points: NDArray[np.float64], tets: NDArray[np.int64]
         ue, ve, we = (pe[:, k] - pe[:, 0] for k in (1, 2, 3))
         de = _dot(_cross(ue, ve), we)
         rho[ill] = _tetra_radius(None, ue, ve, we, de).astype(np.float64)
-    return rho, flat
+    return rho, flat, np.where(np.isfinite(quality), quality, 0.0)
 
 
 def _fix_flat_radii(rho: NDArray[np.float64], flat: NDArray[np.bool_],
@@ -126,6 +143,42 @@ def _fix_flat_radii(rho: NDArray[np.float64], flat: NDArray[np.bool_],
         rho[idx[changed]] = vals[changed]
     still = idx[~np.isfinite(rho[idx])]
     rho[still] = face_rho_max[still]
+
+
+def _join_pinched_stars(rho: NDArray[np.float64], quality: NDArray[np.float64],
+                        tets: NDArray[np.int64], neighbors: NDArray[np.int64]) -> int:
+    """Give the cells around every pinched edge (``delaunay.pinched_edges``) whose cells are
+    all flat to within rounding (quality at most ``TOL.orient_trust``) one radius, the
+    smallest of theirs, so that they enter the complex together. In place; returns the
+    number of such edges.
+
+    Around a pinched edge the cells form two cycles (qhull's triangulated output in a flat
+    cluster); a boundary face on it from each cycle gives the edge four faces that no pairing
+    makes a 2-manifold (measured: "1 edges keep more than two faces after the repair" on a
+    rotated 6^3 grid jittered by 1e-13). Cells entering together never put a boundary face on
+    the edge; they have no volume, so no measure changes.
+    """
+    loose = ~(quality > ORIENT_TRUST)
+    eid, cell = pinched_edges(tets, neighbors, np.flatnonzero(loose))
+    if not len(eid):
+        return 0
+    n_edges = int(eid.max()) + 1
+    all_loose = np.ones(n_edges, dtype=bool)
+    np.logical_and.at(all_loose, eid, loose[cell])
+    keep = all_loose[eid]
+    eid, cell = eid[keep], cell[keep]
+    if not len(eid):
+        return 0
+    # the cells of one edge, and of edges that share cells, are one group
+    order = np.argsort(eid, kind="stable")
+    eid, cell = eid[order], cell[order]
+    ids, local = np.unique(cell, return_inverse=True)
+    same = np.flatnonzero(eid[1:] == eid[:-1])
+    _, lab, _ = label_components(len(ids), local[same], local[same + 1])
+    low = np.full(int(lab.max()) + 1, np.inf)
+    np.minimum.at(low, lab, rho[ids])
+    rho[ids] = low[lab]
+    return int(all_loose.sum())
 
 
 def _circle(u, v):
@@ -225,12 +278,16 @@ def spectrum_from_triangulation(points: NDArray[np.float64], tri: Triangulation
     del a, u, v, coef_u, coef_v
 
     # --- tetrahedra: circumradius (flat cells get a safe radius) ----------------------------
-    tet_rho, flat = tetra_circumradius(points, tets)
+    tet_rho, flat, quality = _tetra_circumradius(points, tets)
     if flat.any():
         face_max = np.zeros(n_tet)
         np.maximum.at(face_max, t0, tri_rho)
         np.maximum.at(face_max, t1s, tri_rho[inner])
         _fix_flat_radii(tet_rho, flat, nbrs, face_max)
+    if not (quality > ORIENT_TRUST).all():
+        pinched = _join_pinched_stars(tet_rho, quality, tets, nbrs)
+        if pinched:
+            log.info("%d pinched edges in flat clusters: their cells enter together", pinched)
 
     r0 = tet_rho[t0]
     r1 = np.where(inner, tet_rho[np.maximum(t1, 0)], r0)
@@ -381,11 +438,13 @@ def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
         if flat.any():
             log.warning("%d flat cells remain after the tie-break; they get safe radii",
                         int(flat.sum()))
-    neighbors = tri.neighbors.astype(np.int64)
-    # Orient every cell positively (swap vertices 0 and 1, and their opposite neighbours).
-    neg = det6 < 0
-    tets[neg] = tets[neg][:, [1, 0, 2, 3]]
-    neighbors[neg] = neighbors[neg][:, [1, 0, 2, 3]]
+    # One consistent orientation: by the determinant's sign where it is reliable, by the
+    # neighbours elsewhere (qhull folds over at near-degenerate slivers: their reliable sign
+    # is the wrong one for the complex; see delaunay.orient_cells).
+    tets, neighbors, folds = orient_cells(points, tets, tri.neighbors, det6)
+    if folds:
+        log.info("%d cells of qhull's triangulation are folded over (reversed slivers); "
+                 "oriented from their neighbours", folds)
     cop = np.asarray(tri.coplanar, dtype=np.int64).reshape(-1, 3)[:, [0, 2]]
     return Triangulation(tets, neighbors, used_eps, cop)
 
