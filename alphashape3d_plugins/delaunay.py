@@ -270,7 +270,9 @@ _EDGE_FACES = np.array([[2, 3], [1, 3], [1, 2], [0, 3], [0, 2], [0, 1]])
 
 
 def pinched_edges(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
-                  near: NDArray[np.int64]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+                  near: NDArray[np.int64]
+                  ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
+                             NDArray[np.int64]]:
     """Edges of the cells ``near`` around which the cells do not form one cycle (or, on the
     hull, one open chain), and the cells around each.
 
@@ -293,11 +295,16 @@ def pinched_edges(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
         For every (pinched edge, cell around it) pair, an id of the edge (0, 1, ...).
     cell : ndarray of int64, shape (m,)
         The cell.
+    part : ndarray of int64, shape (m,)
+        The cycle (or chain) of cells around the edge that the cell is in: an id shared by
+        the cells of that cycle only (0, 1, ...).
+    ends : ndarray of int64, shape (edges, 2)
+        The two vertices of every pinched edge.
     """
     none = np.zeros(0, dtype=np.int64)
     near = np.asarray(near, dtype=np.int64)
     if not len(near):
-        return none, none
+        return none, none, none, none.reshape(0, 2)
     n = int(cells.max()) + 1
     mark = np.zeros(n, dtype=bool)
     mark[cells[near]] = True
@@ -306,8 +313,8 @@ def pinched_edges(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
     lo = np.minimum(rows[:, _EDGES[:, 0]], rows[:, _EDGES[:, 1]])
     hi = np.maximum(rows[:, _EDGES[:, 0]], rows[:, _EDGES[:, 1]])
     key = pair_key(lo, hi, n)  # (c, 6)
-    wanted = np.unique(pair_key(*(np.sort(cells[near][:, _EDGES].reshape(-1, 2), axis=1).T),
-                                n))
+    near_edges = np.sort(cells[near][:, _EDGES].reshape(-1, 2), axis=1)
+    wanted = np.unique(pair_key(near_edges[:, 0], near_edges[:, 1], n))
     pos = np.minimum(np.searchsorted(wanted, key), len(wanted) - 1)
     hit = wanted[pos] == key
     ci, e = np.nonzero(hit)  # incidences (candidate cell, local edge)
@@ -331,7 +338,10 @@ def pinched_edges(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
     eids, count = np.unique(pairs[:, 0], return_counts=True)
     bad = eids[count > 1]
     sel = np.isin(eid, bad)
-    return np.searchsorted(bad, eid[sel]).astype(np.int64), cell[sel].astype(np.int64)
+    part = np.unique(lab[sel], return_inverse=True)[1].reshape(-1)
+    ends = np.stack(np.divmod(wanted[bad], n), axis=1).astype(np.int64)
+    return (np.searchsorted(bad, eid[sel]).astype(np.int64), cell[sel].astype(np.int64),
+            part.astype(np.int64), ends)
 
 
 def _kernel_graph() -> Any:

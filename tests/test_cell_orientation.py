@@ -7,7 +7,11 @@ has a small determinant, reliably of the sign against its neighbours (relative v
 2e-12 measured, above the flat tolerance 1e-13). Oriented by that sign, it turned every
 boundary face it bounds the wrong way (inconsistent edges) and the repair then paired the
 wrong corners ("vertices left unsplit"): the seed-394 cloud below. The backends now orient
-such cells from their neighbours (``delaunay.orient_cells``).
+such cells from their neighbours (``delaunay.orient_cells``). In flat clusters qhull also
+leaves edges held by two cycles (chains) of cells, "pinched"; the extra flat ones enter the
+complex at once (inside) or are removed (on the hull): the 6^3 and 20^3 reproducers below.
+Larger flat clusters (25^3 grids at 1e-13) can still hold vertices whose link is no sphere,
+where the repair warns (docs/limits.md); they are outside this class.
 
 Invariants checked on every cloud: two cells sharing a triangle induce opposite orders on it;
 the manifold mesh is closed, consistently oriented and a 2-manifold, made of exactly the
@@ -118,9 +122,25 @@ def test_pinched_edge_reproducer(backend, caplog):  # type: ignore[no-untyped-de
         cells = np.asarray(spec.tetrahedra.vertices, dtype=np.int64)
         nb = np.asarray(spec.tetrahedra.neighbors, dtype=np.int64)
         near = np.flatnonzero(cell_quality(spec.points, cells) <= 1e-9)
-        assert len(np.unique(pinched_edges(cells, nb, near)[0])) == 5  # the case under test
+        # qhull pinched five edges; three on the hull are gone with their flat chains, the two
+        # inside keep their extra cycles (which enter at once)
+        assert len(np.unique(pinched_edges(cells, nb, near)[0])) == 2
     with caplog.at_level(logging.WARNING, logger="alphashape3d_plugins.manifold"):
         for alpha in (0.87, 1.0, 1.5, 10.0, 1e12):
+            check_shape_mesh(spec.at(alpha), exact=backend == "cgal")
+    assert not [r for r in caplog.records if r.name == "alphashape3d_plugins.manifold"]
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_pinched_hull_and_mixed_cycles_reproducer(seed, backend, caplog):  # type: ignore[no-untyped-def]
+    # 20^3 grid (ij order) jittered by 1e-13: seed 1 had an edge of the hull held by two
+    # chains of flat hull cells (four hull faces at every alpha, the convex hull included);
+    # seed 2 two edges whose extra cycle of flat cells was partly in the shape
+    g = np.stack(np.meshgrid(*[np.arange(20.0)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    pts = g + np.random.default_rng(seed).normal(scale=1e-13, size=g.shape)
+    spec = AlphaSpectrum(pts, backend=backend)
+    with caplog.at_level(logging.WARNING, logger="alphashape3d_plugins.manifold"):
+        for alpha in (0.9, 1.5, 1e20):
             check_shape_mesh(spec.at(alpha), exact=backend == "cgal")
     assert not [r for r in caplog.records if r.name == "alphashape3d_plugins.manifold"]
 

@@ -256,8 +256,11 @@ def test_pinched_edges_finds_an_edge_held_by_two_cycles():
     pts = np.r_[pts, ring2]
     two = np.r_[one, _orient(pts, np.array([(0, 1, 6 + i, 6 + (i + 1) % 4) for i in range(4)]))]
     nb = cell_neighbors(two)
-    eid, cell = pinched_edges(two, nb, np.array([5]))  # found from any cell around it
+    eid, cell, part, ends = pinched_edges(two, nb, np.array([5]))  # found from any cell of it
     assert eid.tolist() == [0] * 8 and sorted(cell.tolist()) == list(range(8))
+    assert ends.tolist() == [[0, 1]]
+    first, second = set(part[cell < 4].tolist()), set(part[cell >= 4].tolist())
+    assert len(first) == len(second) == 1 and first != second  # one id per cycle
     # an open chain on the hull is one component too
     pts3, chain = star(_ring(6)[:4], closed=False)
     assert not len(pinched_edges(chain, cell_neighbors(chain), np.arange(len(chain)))[0])

@@ -15,6 +15,12 @@ around the same diagonal) and changes no decision whose relative margin exceeds 
 geometry (radii, volumes) is then computed on the original points. Cells that are flat even then
 are left to the spectrum, which gives them a radius that cannot create a surface.
 
+qhull's output is then made to behave like a triangulation where its float64 decisions broke
+that: the cells are put in one consistent orientation (``delaunay.orient_cells``: qhull folds
+over at slivers it decides by rounding), flat chains that pinch an edge of the hull are
+removed, and flat cycles that pinch an edge inside enter the complex at once
+(:func:`_peel_pinching_chains`, :func:`_join_extra_cycles`; docs/robustness.md, steps 5-6).
+
 qhull runs in a worker thread (it releases the GIL) that the caller waits for in short joins,
 so that Ctrl-C (``KeyboardInterrupt``) reaches the caller within about 0.1 s instead of when
 qhull returns (42 s at 1e6 points, minutes on cospherical input). The interrupted thread cannot
@@ -54,6 +60,7 @@ from ..delaunay import (
     FLAT_TOL,
     ORIENT_TRUST,
     Triangulation,
+    cell_quality,
     flat_cells,
     label_components,
     orient_cells,
@@ -145,40 +152,92 @@ def _fix_flat_radii(rho: NDArray[np.float64], flat: NDArray[np.bool_],
     rho[still] = face_rho_max[still]
 
 
-def _join_pinched_stars(rho: NDArray[np.float64], quality: NDArray[np.float64],
-                        tets: NDArray[np.int64], neighbors: NDArray[np.int64]) -> int:
-    """Give the cells around every pinched edge (``delaunay.pinched_edges``) whose cells are
-    all flat to within rounding (quality at most ``TOL.orient_trust``) one radius, the
-    smallest of theirs, so that they enter the complex together. In place; returns the
-    number of such edges.
-
-    Around a pinched edge the cells form two cycles (qhull's triangulated output in a flat
-    cluster); a boundary face on it from each cycle gives the edge four faces that no pairing
-    makes a 2-manifold (measured: "1 edges keep more than two faces after the repair" on a
-    rotated 6^3 grid jittered by 1e-13). Cells entering together never put a boundary face on
-    the edge; they have no volume, so no measure changes.
-    """
+def _extra_parts(quality: NDArray[np.float64], tets: NDArray[np.int64],
+                 neighbors: NDArray[np.int64]
+                 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.bool_]]:
+    """The cells of the *extra* cycles and chains around pinched edges
+    (``delaunay.pinched_edges``): around every pinched edge, each cycle (chain) but the one of
+    the largest summed quality, when all its cells are flat to within ``TOL.orient_trust``.
+    Returns ``(cell, part, open)`` per (cell, extra part) pair: ``open`` where the part is a
+    chain (it reaches the hull at the edge)."""
     loose = ~(quality > ORIENT_TRUST)
-    eid, cell = pinched_edges(tets, neighbors, np.flatnonzero(loose))
+    eid, cell, part, ends = pinched_edges(tets, neighbors, np.flatnonzero(loose))
     if not len(eid):
+        none = np.zeros(0, dtype=np.int64)
+        return none, none, np.zeros(0, dtype=bool)
+    n_parts = int(part.max()) + 1
+    weight = np.zeros(n_parts)
+    np.add.at(weight, part, quality[cell])
+    all_loose = np.ones(n_parts, dtype=bool)
+    np.logical_and.at(all_loose, part, loose[cell])
+    # a part is open when a cell of it has no neighbour across a face holding the edge
+    rows = tets[cell]
+    off = (rows != ends[eid, 0][:, None]) & (rows != ends[eid, 1][:, None])
+    at_hull = ((neighbors[cell] < 0) & off).any(axis=1)
+    is_open = np.zeros(n_parts, dtype=bool)
+    is_open[part[at_hull]] = True
+    part_edge = np.zeros(n_parts, dtype=np.int64)
+    part_edge[part] = eid
+    by = np.lexsort((-weight, part_edge))  # per edge, its heaviest part first
+    main = np.zeros(n_parts, dtype=bool)
+    main[by[np.r_[True, part_edge[by][1:] != part_edge[by][:-1]]]] = True
+    extra = (~main & all_loose)[part]
+    return cell[extra], part[extra], is_open[part[extra]]
+
+
+def _peel_pinching_chains(points: NDArray[np.float64], tets: NDArray[np.int64],
+                          neighbors: NDArray[np.int64]
+                          ) -> tuple[NDArray[np.int64], NDArray[np.int64], int]:
+    """Remove the extra *chains* at pinched edges on the hull (:func:`_extra_parts`): flat
+    cells lying on the hull beside the real cells of the edge, which make the hull surface
+    pass the edge twice (measured: four hull faces on one edge of a 20^3 grid jittered by
+    1e-13, at every alpha). They have no volume; without them the cells around the edge are
+    one chain. A cell whose removal would leave a vertex in no cell is kept. A few rounds
+    (a removal can expose another pinch). Returns the new tables and the cells removed."""
+    removed = 0
+    for _ in range(4):
+        cell, _part, is_open = _extra_parts(cell_quality(points, tets), tets, neighbors)
+        drop = np.unique(cell[is_open])
+        if not len(drop):
+            break
+        gone = np.zeros(len(tets), dtype=bool)
+        gone[drop] = True
+        count = np.bincount(tets[~gone].ravel(), minlength=len(points))
+        orphan = count[tets[drop]] == 0
+        gone[drop[orphan.any(axis=1)]] = False
+        if not gone.any():
+            break
+        new_id = np.cumsum(~gone) - 1
+        keep = np.flatnonzero(~gone)
+        nb = neighbors[keep]
+        nb = np.where((nb >= 0) & ~gone[np.maximum(nb, 0)], new_id[np.maximum(nb, 0)], -1)
+        tets, neighbors = tets[keep], nb
+        removed += int(gone.sum())
+    return tets, neighbors, removed
+
+
+def _join_extra_cycles(rho: NDArray[np.float64], quality: NDArray[np.float64],
+                       tets: NDArray[np.int64], neighbors: NDArray[np.int64]) -> int:
+    """Give the cells of every extra *cycle* at a pinched edge (:func:`_extra_parts`) one
+    radius, the smallest of theirs, so that the cycle enters the complex at once and never
+    puts a boundary face on the edge (where a face from it and one from the real cycle gave
+    the edge four faces that no pairing makes a 2-manifold: "1 edges keep more than two
+    faces after the repair", rotated 6^3 grid jittered by 1e-13). The cells have no volume,
+    so no measure changes. In place; returns the number of such cycles."""
+    cell, part, is_open = _extra_parts(quality, tets, neighbors)
+    cell, part = cell[~is_open], part[~is_open]
+    if not len(cell):
         return 0
-    n_edges = int(eid.max()) + 1
-    all_loose = np.ones(n_edges, dtype=bool)
-    np.logical_and.at(all_loose, eid, loose[cell])
-    keep = all_loose[eid]
-    eid, cell = eid[keep], cell[keep]
-    if not len(eid):
-        return 0
-    # the cells of one edge, and of edges that share cells, are one group
-    order = np.argsort(eid, kind="stable")
-    eid, cell = eid[order], cell[order]
+    # the cells of one cycle, and of cycles that share cells, are one group
+    order = np.argsort(part, kind="stable")
+    cell, part = cell[order], part[order]
     ids, local = np.unique(cell, return_inverse=True)
-    same = np.flatnonzero(eid[1:] == eid[:-1])
+    same = np.flatnonzero(part[1:] == part[:-1])
     _, lab, _ = label_components(len(ids), local[same], local[same + 1])
     low = np.full(int(lab.max()) + 1, np.inf)
     np.minimum.at(low, lab, rho[ids])
     rho[ids] = low[lab]
-    return int(all_loose.sum())
+    return len(np.unique(part))
 
 
 def _circle(u, v):
@@ -285,9 +344,10 @@ def spectrum_from_triangulation(points: NDArray[np.float64], tri: Triangulation
         np.maximum.at(face_max, t1s, tri_rho[inner])
         _fix_flat_radii(tet_rho, flat, nbrs, face_max)
     if not (quality > ORIENT_TRUST).all():
-        pinched = _join_pinched_stars(tet_rho, quality, tets, nbrs)
-        if pinched:
-            log.info("%d pinched edges in flat clusters: their cells enter together", pinched)
+        joined = _join_extra_cycles(tet_rho, quality, tets, nbrs)
+        if joined:
+            log.info("%d extra cycles of flat cells at pinched edges: each enters at once",
+                     joined)
 
     r0 = tet_rho[t0]
     r1 = np.where(inner, tet_rho[np.maximum(t1, 0)], r0)
@@ -445,6 +505,10 @@ def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
     if folds:
         log.info("%d cells of qhull's triangulation are folded over (reversed slivers); "
                  "oriented from their neighbours", folds)
+    if flat.any():
+        tets, neighbors, peeled = _peel_pinching_chains(points, tets, neighbors)
+        if peeled:
+            log.info("%d flat hull cells removed: they pinched an edge of the hull", peeled)
     cop = np.asarray(tri.coplanar, dtype=np.int64).reshape(-1, 3)[:, [0, 2]]
     return Triangulation(tets, neighbors, used_eps, cop)
 
