@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from .backends import is_exact
+from .backends import cells_oriented
 from .manifold import _kernel_repair, split_nonmanifold
 from .mesh import TriangleMesh
 from .orient import cell_parity, orient_sheets, outward_flip
@@ -82,7 +82,7 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
                    triangle_opposite: NDArray[np.int64], cells: NDArray[np.int64],
                    neighbors: NDArray[np.int64], solid: NDArray[np.bool_],
                    points: NDArray[np.float64], rho: NDArray[np.float64] | None = None,
-                   *, exact: bool = False) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+                   *, oriented: bool = False) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
     """Outward boundary faces of the solid cells, and the solid cell of each.
 
     Parameters
@@ -96,9 +96,9 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     points : ndarray of float64, shape (n, 3)
     rho : ndarray of float64, shape (T,), optional
         Circumradii of the cells (a cheap screen for flat cells, see ``orient.cell_parity``).
-    exact : bool
-        The cells are exactly positively oriented (cgal backend): no flat-cell pass
-        (``orient.outward_flip``).
+    oriented : bool
+        The cells' rows are in one consistent orientation (every backend's spectrum,
+        ``backends.cells_oriented``): no flat-cell pass (``orient.outward_flip``).
 
     Returns
     -------
@@ -112,7 +112,7 @@ def boundary_faces(triangles: NDArray[np.int64], triangle_cells: NDArray[np.int6
     cell = triangle_cells[ar, side]
     opp = triangle_opposite[ar, side]
     faces = np.array(triangles, dtype=np.int64, copy=True)
-    turn = outward_flip(faces, cell, opp, cells, neighbors, points, rho, exact=exact)
+    turn = outward_flip(faces, cell, opp, cells, neighbors, points, rho, oriented=oriented)
     faces[turn] = faces[turn][:, [0, 2, 1]]
     return faces, cell
 
@@ -152,16 +152,16 @@ def boundary_mesh(shape: AlphaShape, *, mode: str = "regularized", manifold: boo
     state = shape.triangles.state
     rows = np.flatnonzero(state == REGULAR)
     solid = shape.tetrahedra.state == INTERIOR
-    exact = is_exact(getattr(spec, "backend", ""))
+    oriented = cells_oriented(getattr(spec, "backend", ""))
     found = _outward_rows_kernel(rows, tri.vertices, tri.tetrahedra, tri.opposite, tet.vertices,
                                  solid)
     if found is None:
         faces, cell = boundary_faces(tri.vertices[rows], tri.tetrahedra[rows],
                                      tri.opposite[rows], tet.vertices, tet.neighbors, solid,
-                                     spec.points, tet.rho, exact=exact)
+                                     spec.points, tet.rho, oriented=oriented)
     else:
         faces, cell, _ = found
-        if not exact:  # flat cells: the turn is (into the cell) ^ parity, as outward_flip
+        if not oriented:  # flat cells: the turn is (into the cell) ^ parity, as outward_flip
             turn = cell_parity(tet.vertices, tet.neighbors, spec.points, cell, tet.rho)
             faces[turn] = faces[turn][:, [0, 2, 1]]
     # a vertex of every face (the component of a face is that of each of its vertices; the

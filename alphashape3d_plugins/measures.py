@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from . import orient
 from ._geometry import cross
-from .backends import is_exact
+from .backends import cells_oriented
 from .delaunay import (
     argsort_weights,
     label_complex,
@@ -410,7 +410,7 @@ def outward_flip(shape: AlphaShape, rows: NDArray[np.int64]) -> NDArray[np.bool_
                                t.opposite[rows][ar, side], spec.tetrahedra.vertices,
                                spec.tetrahedra.neighbors, spec.points,
                                spec.tetrahedra.rho,
-                               exact=is_exact(getattr(spec, "backend", "")))
+                               oriented=cells_oriented(getattr(spec, "backend", "")))
 
 
 def surface_normals(shape: AlphaShape) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

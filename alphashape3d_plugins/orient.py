@@ -130,7 +130,7 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
 def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
                  face_opposite: NDArray[np.int64], cells: NDArray[np.int64],
                  neighbors: NDArray[np.int64], points: NDArray[np.float64],
-                 rho: NDArray[np.float64] | None = None, *, exact: bool = False
+                 rho: NDArray[np.float64] | None = None, *, oriented: bool = False
                  ) -> NDArray[np.bool_]:
     """True where a boundary face, as given, points *into* its solid cell (so it must be
     reversed to point out of the solid).
@@ -149,10 +149,10 @@ def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         Coordinates (used only to find flat cells, see :func:`cell_parity`).
     rho : ndarray of float64, shape (T,), optional
         Circumradii, to screen the cells cheaply (see :func:`cell_parity`).
-    exact : bool
-        Every cell is known to be positively oriented (an exact triangulation: the cgal
-        backend), so :func:`cell_parity` is all False and is skipped: the same result
-        without the determinant of every solid cell.
+    oriented : bool
+        The cells' rows are known to be in one consistent orientation (a spectrum of any
+        backend: ``backends.cells_oriented``), so :func:`cell_parity` is all False and is
+        skipped: the same result without the determinant of every solid cell.
 
     Returns
     -------
@@ -160,7 +160,7 @@ def outward_flip(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
         Exact for every face whose solid cell is not flat; work in proportion to ``F``.
     """
     into = faces_into(cells[face_cell], faces, face_opposite)
-    if exact:
+    if oriented:
         return into
     return into ^ cell_parity(cells, neighbors, points, face_cell, rho)
 

@@ -157,7 +157,7 @@ def test_outward_faces_kernel_equals_boundary_faces(case, dtype):  # type: ignor
     # both cell orders of every triangle (the solid one first, and second)
     swap = np.arange(len(tri)) % 2 == 1
     tc[swap], to[swap] = tc[swap][:, ::-1], to[swap][:, ::-1]
-    faces, fcell = boundary_faces(tri, tc, to, cells, nb, solid, pts, exact=True)
+    faces, fcell = boundary_faces(tri, tc, to, cells, nb, solid, pts, oriented=True)
     rows = np.random.default_rng(0).permutation(len(tri))
     kernel = manifold_mod._kernel_repair()
     got = kernel.outward_faces(rows, *(a.astype(dtype) for a in (tri, tc, to, cells)), solid)

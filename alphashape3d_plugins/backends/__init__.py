@@ -26,7 +26,8 @@ from .contract import ContractError, SpectrumTables
 
 __all__ = [
     "Backend", "BackendSpec", "REGISTRY", "BACKENDS", "register", "spec", "resolve",
-    "available", "is_exact", "kernel_available", "build_tables", "SpectrumTables", "ContractError",
+    "available", "is_exact", "cells_oriented", "kernel_available", "build_tables",
+    "SpectrumTables", "ContractError",
 ]
 
 Backend = Literal["auto", "scipy", "cgal"]
@@ -45,7 +46,8 @@ class BackendSpec:
         flat-cell handling downstream.
     capabilities : frozenset of str
         Of ``"locate"`` (exact point location), ``"threads"`` (parallel build), ``"tiles"``
-        (builds per tile for out-of-core use).
+        (builds per tile for out-of-core use), ``"oriented"`` (the cells' rows come in one
+        consistent orientation, so the mesh needs no flat-cell orientation pass).
     memory : MemoryModel
         Peak memory of a build, bytes as a function of the number of unique points.
     build_module : str
@@ -76,11 +78,12 @@ def register(backend: BackendSpec) -> None:
     REGISTRY[backend.name] = backend
 
 
-register(BackendSpec("cgal", exact=True, capabilities=frozenset({"locate", "threads", "tiles"}),
+register(BackendSpec("cgal", exact=True,
+                     capabilities=frozenset({"locate", "threads", "tiles", "oriented"}),
                      memory=MODELS["cgal"], build_module=".cgal",
                      is_built=lambda: load_kernel() is not None))
-register(BackendSpec("scipy", exact=False, capabilities=frozenset(), memory=MODELS["scipy"],
-                     build_module=".scipy"))
+register(BackendSpec("scipy", exact=False, capabilities=frozenset({"oriented"}),
+                     memory=MODELS["scipy"], build_module=".scipy"))
 
 #: Accepted backend names (``"auto"`` first, then the registry in preference order).
 BACKENDS = ("auto", *REGISTRY)
@@ -97,6 +100,15 @@ def is_exact(name: str) -> bool:
     outside the registry, e.g. ``"given"`` cells of ``AlphaSpectrum.from_tetrahedra``)."""
     found = REGISTRY.get(name)
     return bool(found is not None and found.exact)
+
+
+def cells_oriented(name: str) -> bool:
+    """Whether the spectra of this backend have their cells in one consistent orientation
+    (the ``"oriented"`` capability: the cgal backend exactly, the scipy backend through
+    ``delaunay.orient_cells``; also ``"given"``, the cells of ``from_tetrahedra``, oriented
+    the same way). The mesh then skips ``orient.cell_parity``, all False on such tables."""
+    found = REGISTRY.get(name)
+    return name == "given" or bool(found is not None and "oriented" in found.capabilities)
 
 
 def available() -> tuple[str, ...]:
