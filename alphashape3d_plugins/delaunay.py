@@ -25,6 +25,7 @@ from .tolerances import TOL
 from .util.arrays import pair_key
 
 __all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_quality", "orient_cells",
+           "orientation_conflicts",
            "pinched_edges", "cell_neighbors", "FACE",
            "label_components", "label_complex", "weighted_forest",
            "solid_forest", "min_per_node", "classify_faces", "edge_order", "argsort_weights"]
@@ -173,6 +174,24 @@ def _orientation_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
         par[best] = det6[best] < 0
         _spread(cells, neighbors, par, np.array([best]))
     return par, _disagreements(cells, neighbors, par, loose)
+
+
+def orientation_conflicts(points: NDArray[np.float64], cells: NDArray[np.int64],
+                          neighbors: NDArray[np.int64],
+                          det6: NDArray[np.float64] | None = None) -> int:
+    """Faces across which two cells' reliable determinant signs (quality above
+    ``TOL.orient_trust``) cannot both hold in one consistent orientation: 0 for a valid
+    triangulation; more where qhull's folds over by a whole cell (that cell then overlaps its
+    neighbours, and volumes summed over cells count the overlap). What :func:`orient_cells`
+    warns about; the scipy backend re-triangulates with the tie-break when it is not 0."""
+    cells = np.asarray(cells, dtype=np.int64)
+    if not len(cells):
+        return 0
+    if det6 is None:
+        det6 = signed_volumes6(points, cells)
+    quality = cell_quality(points, cells, det6)
+    return _orientation_parity(cells, np.asarray(neighbors, dtype=np.int64), det6, quality,
+                               ORIENT_TRUST)[1]
 
 
 def orient_cells(points: NDArray[np.float64], cells: NDArray[np.int64],

@@ -32,7 +32,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from alphashape3d_plugins import AlphaSpectrum, backends
-from alphashape3d_plugins.delaunay import cell_quality, pinched_edges
+from alphashape3d_plugins.delaunay import cell_quality, orientation_conflicts, pinched_edges
 from alphashape3d_plugins.orient import faces_into
 
 from .test_mesh import GRID5, check_shape_mesh
@@ -111,6 +111,33 @@ def test_reversed_sliver_reproducer(backend, caplog):  # type: ignore[no-untyped
     mesh = spec.at(0.87).mesh()
     assert mesh.is_winding_consistent and mesh.is_manifold and mesh.is_watertight
     assert mesh.volume == pytest.approx(64.0, rel=1e-12)
+
+
+def test_folded_cell_reproducer(backend, caplog):  # type: ignore[no-untyped-def]
+    # tests/test_mesh.py::test_jittered_grids[scipy] found it: seed=190522, jitter=1e-13,
+    # rotate=True, alpha=0.87: qhull's triangulation folds over by a whole cell (volume 1/6,
+    # its reliable sign against its neighbours'), so the cells' volumes summed to 64 1/3 for
+    # the 4 x 4 x 4 block while the mesh enclosed 64. The scipy backend now takes the
+    # tie-break's triangulation, which has no fold.
+    seed = 190522
+    rng = np.random.default_rng(seed)
+    pts = GRID5 + rng.normal(scale=1e-13, size=GRID5.shape)
+    pts = Rotation.random(random_state=seed % 2**32).apply(pts)
+    if backend == "scipy":  # the fold is qhull's, on these coordinates
+        from alphashape3d_plugins.backends.scipy import _qhull
+        from alphashape3d_plugins.util.arrays import bounds
+        lo, hi = bounds(pts)
+        seen = pts - 0.5 * (lo + hi)
+        raw = _qhull(seen / 2.0 ** np.ceil(np.log2(np.abs(seen).max())))
+        assert orientation_conflicts(pts, raw.simplices.astype(np.int64), raw.neighbors) > 0
+    with caplog.at_level(logging.WARNING, logger="alphashape3d_plugins.delaunay"):
+        spec = check_cloud(pts, backend, alphas=[0.87, 1.0])
+    assert not [r for r in caplog.records if "disagree" in r.getMessage()]
+    tv = np.asarray(spec.tetrahedra.vertices, dtype=np.int64)
+    assert orientation_conflicts(spec.points, tv, spec.tetrahedra.neighbors) == 0
+    shape = spec.at(0.87)
+    assert shape.volume == pytest.approx(64.0, rel=1e-12)
+    assert shape.mesh().volume == pytest.approx(64.0, rel=1e-12)
 
 
 def test_pinched_edge_reproducer(backend, caplog):  # type: ignore[no-untyped-def]

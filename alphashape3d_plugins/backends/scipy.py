@@ -64,6 +64,7 @@ from ..delaunay import (
     flat_cells,
     label_components,
     orient_cells,
+    orientation_conflicts,
     pinched_edges,
     signed_volumes6,
 )
@@ -496,6 +497,31 @@ def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
                 tri, tets, det6, flat, used_eps = cand, ctets, cdet6, cflat, eps
             if not flat.any():
                 break
+        if orientation_conflicts(points, tets, tri.neighbors, det6):
+            # qhull can also fold over by a whole cell here: a cell whose reliable sign is
+            # against its neighbours' overlaps them (measured on a jittered grid at 1e-13:
+            # the cells' volumes summed to 64 1/3 for a 4 x 4 x 4 block). Then the
+            # triangulation without a fold and with the fewest flat cells, of qhull's own and
+            # the tie-break's, wins (re-run only here: folds are rare).
+            def run(eps: float) -> Any:
+                return _qhull(seen @ (np.eye(3) - 0.5 * eps * _M).T) if eps else _qhull(seen)
+
+            options = []
+            for eps in (0.0, *TIE_BREAK_EPS):
+                cand = run(eps)
+                ctets = cand.simplices.astype(np.int64)
+                cdet6 = signed_volumes6(points, ctets)
+                if not orientation_conflicts(points, ctets, cand.neighbors, cdet6):
+                    cflat = flat_cells(points, ctets, cdet6)
+                    options.append((int(cflat.sum()), eps))
+            if options:
+                eps = min(options)[1]
+                log.info("qhull's triangulation folds over by a whole cell: taking the "
+                         "tie-break %g, which does not", eps)
+                tri = run(eps)
+                tets = tri.simplices.astype(np.int64)
+                det6 = signed_volumes6(points, tets)
+                flat, used_eps = flat_cells(points, tets, det6), eps
         if flat.any():
             log.warning("%d flat cells remain after the tie-break; they get safe radii",
                         int(flat.sum()))
