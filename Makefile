@@ -6,7 +6,7 @@ PIP    := $(PY) -m pip
 STAMP  := $(VENV)/.installed
 DEBS   := libusb-1.0-0 libgl1 libgomp1 libcgal-dev libboost-dev libgmp-dev libmpfr-dev libtbb-dev
 
-.PHONY: demo test test-slow bench lint docs sysdeps venv clean
+.PHONY: demo test test-slow test-explore bench lint docs sysdeps venv clean
 
 # Debian packages: libusb (open3d loads it), CGAL and friends (the compiled kernel).
 sysdeps:
@@ -47,6 +47,10 @@ test: venv
 
 test-slow: venv
 	ASH3D_SLOW=1 $(PY) -m pytest -q
+
+# Property tests with new examples each run (make test draws the same ones every time).
+test-explore: venv
+	ASH3D_EXPLORE=1 $(PY) -m pytest -q
 
 # Every benchmarks/bench_*.py at small sizes (results in benchmarks/results/);
 # `make bench BENCH=--full` for the scripts' own sizes, `BENCH="core --n 2e4"` for one.

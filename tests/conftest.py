@@ -10,6 +10,7 @@ import os
 import warnings
 
 import pytest
+from hypothesis import settings
 
 from alphashape3d_plugins import backends
 
@@ -22,6 +23,14 @@ os.environ.setdefault("PYTHONDONTWRITEBYTECODE", "1")
 BACKENDS = ["scipy"] + (["cgal"] if backends.kernel_available() else [])
 
 warnings.filterwarnings("ignore", message="alphashape3d_plugins: the compiled CGAL kernel")
+
+#: Property tests draw the same examples in every run (``make test`` must not turn red on a
+#: rare example met by chance; the ones found that way are pinned as regression tests).
+#: ``ASH3D_EXPLORE=1`` draws new examples each run, to look for more. Test modules build
+#: their ``settings(...)`` after this import, so they inherit the profile.
+settings.register_profile("repeatable", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("explore" if os.environ.get("ASH3D_EXPLORE") else "repeatable")
 
 
 def pytest_collection_modifyitems(config, items):  # type: ignore[no-untyped-def]
