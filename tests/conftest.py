@@ -42,6 +42,18 @@ def pytest_collection_modifyitems(config, items):  # type: ignore[no-untyped-def
             item.add_marker(skip)
 
 
+@pytest.fixture(scope="module")
+def client():  # type: ignore[no-untyped-def]
+    """A LocalCluster of 2 worker processes (2 GB each) for the tiled tests, per module."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=":0", memory_limit="2GB")
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
 @pytest.fixture(scope="session")
 def rref() -> RReference:
     if not (TORI / "r_output.npz").exists():

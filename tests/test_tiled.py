@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-distributed = pytest.importorskip("distributed")
+pytest.importorskip("distributed")  # the tiled spectrum runs on Dask (the client fixture: conftest)
 
 from alphashape3d_plugins import AlphaSpectrum, kernel_available  # noqa: E402
 
@@ -28,16 +28,6 @@ from alphashape3d_plugins.tiled import TiledAlphaSpectrum, TileError, worker  # 
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=":0", memory_limit="2GB")
-    c = distributed.Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
 
 
 # ---------------------------------------------------------------------------------- clouds

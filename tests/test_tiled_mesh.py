@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-distributed = pytest.importorskip("distributed")
+pytest.importorskip("distributed")  # the tiled spectrum runs on Dask (the client fixture: conftest)
 pytestmark = pytest.mark.filterwarnings("ignore:alpha_max = .* is not small:RuntimeWarning")
 
 from alphashape3d_plugins import AlphaSpectrum, kernel_available  # noqa: E402
@@ -40,16 +40,6 @@ from .test_tiled import (  # noqa: E402
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
-
-
-@pytest.fixture(scope="module")
-def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=":0", memory_limit="2GB")
-    c = distributed.Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
 
 
 def jittered_grid(k=6, seed=0, keep=0.8, jitter=0.3):
