@@ -479,22 +479,25 @@ def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
     seen = points - centre
     scale = 2.0 ** np.ceil(np.log2(float(np.abs(seen).max()) or 1.0))
     seen /= scale
-    tri = _qhull(seen)
-    tets = tri.simplices.astype(np.int64)
-    det6 = signed_volumes6(points, tets)
-    flat = flat_cells(points, tets, det6)
+
+    def run(eps: float) -> tuple[Any, NDArray[np.int64], NDArray[np.float64], NDArray[np.bool_]]:
+        """qhull on the points under the tie-break's linear map of ``eps`` (0: as they are):
+        the triangulation, its cells, their ``signed_volumes6`` and flat cells."""
+        t = _qhull(seen @ (np.eye(3) - 0.5 * eps * _M).T) if eps else _qhull(seen)
+        c = t.simplices.astype(np.int64)
+        d = signed_volumes6(points, c)
+        return t, c, d, flat_cells(points, c, d)
+
+    tri, tets, det6, flat = run(0.0)
     used_eps = 0.0
     if flat.any():
         for eps in TIE_BREAK_EPS:
             log.info("%d flat cells from qhull: re-triangulating with metric tie-break %g",
                      int(flat.sum()), eps)
-            lin = np.eye(3) - 0.5 * eps * _M
-            cand = _qhull(seen @ lin.T)
-            ctets = cand.simplices.astype(np.int64)
-            cdet6 = signed_volumes6(points, ctets)
-            cflat = flat_cells(points, ctets, cdet6)
-            if cflat.sum() < flat.sum():
-                tri, tets, det6, flat, used_eps = cand, ctets, cdet6, cflat, eps
+            cand = run(eps)
+            if cand[3].sum() < flat.sum():
+                (tri, tets, det6, flat), used_eps = cand, eps
+            del cand  # not alive while the next one is made (the peak of the pass)
             if not flat.any():
                 break
         if orientation_conflicts(points, tets, tri.neighbors, det6):
@@ -503,25 +506,20 @@ def delaunay_scipy(points: NDArray[np.float64]) -> Triangulation:
             # the cells' volumes summed to 64 1/3 for a 4 x 4 x 4 block). Then the
             # triangulation without a fold and with the fewest flat cells, of qhull's own and
             # the tie-break's, wins (re-run only here: folds are rare).
-            def run(eps: float) -> Any:
-                return _qhull(seen @ (np.eye(3) - 0.5 * eps * _M).T) if eps else _qhull(seen)
-
-            options = []
+            best: tuple[tuple[int, float], Any] | None = None
             for eps in (0.0, *TIE_BREAK_EPS):
+                if eps == used_eps:  # the triangulation just found folded
+                    continue
                 cand = run(eps)
-                ctets = cand.simplices.astype(np.int64)
-                cdet6 = signed_volumes6(points, ctets)
-                if not orientation_conflicts(points, ctets, cand.neighbors, cdet6):
-                    cflat = flat_cells(points, ctets, cdet6)
-                    options.append((int(cflat.sum()), eps))
-            if options:
-                eps = min(options)[1]
+                if not orientation_conflicts(points, cand[1], cand[0].neighbors, cand[2]):
+                    key = (int(cand[3].sum()), eps)
+                    if best is None or key < best[0]:
+                        best = (key, cand)
+                del cand
+            if best is not None:
+                (_, used_eps), (tri, tets, det6, flat) = best
                 log.info("qhull's triangulation folds over by a whole cell: taking the "
-                         "tie-break %g, which does not", eps)
-                tri = run(eps)
-                tets = tri.simplices.astype(np.int64)
-                det6 = signed_volumes6(points, tets)
-                flat, used_eps = flat_cells(points, tets, det6), eps
+                         "tie-break %g, which does not", used_eps)
         if flat.any():
             log.warning("%d flat cells remain after the tie-break; they get safe radii",
                         int(flat.sum()))
