@@ -722,21 +722,19 @@ void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
     return std::runtime_error("_kernel: more edges than Euler's formula allows (" +
                               std::to_string(E) + ")");
   };
-#ifdef CGAL_LINKED_WITH_TBB
-  const std::int64_t block = std::clamp(T / 32, kEdgeBlockMin, kEdgeBlockMax);
   if (par && T >= 4 * kEdgeBlockMin) {
     // Waves of blocks on threads, each block into its own buffer; after a wave the buffers
     // are copied out in block order, so the table is the sequential one (the same rows in
     // the same order, whatever the threads did).  A wave's buffers hold ~1/8 of the edges of
     // 1e6 points at most (kEdgeWave blocks), reused from wave to wave.
+    const std::int64_t block = std::clamp(T / 32, kEdgeBlockMin, kEdgeBlockMax);
     const std::int64_t n_blocks = (T + block - 1) / block;
     std::vector<std::vector<EdgeRecord>> bufs(std::size_t(std::min(n_blocks, kEdgeWave)));
     std::vector<std::int64_t> exact(bufs.size(), 0), offset(bufs.size() + 1, 0);
     for (std::int64_t w0 = 0; w0 < n_blocks; w0 += kEdgeWave) {
       const std::int64_t nw = std::min(kEdgeWave, n_blocks - w0);
-      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nw, 1),
-                        [&](const tbb::blocked_range<std::int64_t>& br) {
-        for (std::int64_t q = br.begin(); q < br.end(); ++q) {
+      for_range(nw, true, [&](std::int64_t q0, std::int64_t q1) {
+        for (std::int64_t q = q0; q < q1; ++q) {
           auto& buf = bufs[std::size_t(q)];
           buf.clear();
           const std::int64_t lo = (w0 + q) * block, hi = std::min(T, lo + block);
@@ -744,26 +742,22 @@ void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
           edge_block(w, out, fi, mark.data(), lo, hi, exact[std::size_t(q)],
                      [&](const EdgeRecord& r) { buf.push_back(r); });
         }
-      });
-      for (std::int64_t q = 0; q < nw; ++q) {
-        offset[std::size_t(q) + 1] = offset[std::size_t(q)] + std::int64_t(bufs[std::size_t(q)].size());
-        n_exact += exact[std::size_t(q)];
+      }, 1);
+      for (std::size_t q = 0; q < std::size_t(nw); ++q) {
+        offset[q + 1] = offset[q] + std::int64_t(bufs[q].size());
+        n_exact += exact[q];
       }
       if (count + offset[std::size_t(nw)] > E) throw overflow();
-      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nw, 1),
-                        [&](const tbb::blocked_range<std::int64_t>& br) {
-        for (std::int64_t q = br.begin(); q < br.end(); ++q) {
+      for_range(nw, true, [&](std::int64_t q0, std::int64_t q1) {
+        for (std::int64_t q = q0; q < q1; ++q) {
           const auto& buf = bufs[std::size_t(q)];
           const std::int64_t base = count + offset[std::size_t(q)];
           for (std::size_t i = 0; i < buf.size(); ++i) store(base + std::int64_t(i), buf[i]);
         }
-      });
+      }, 1);
       count += offset[std::size_t(nw)];
     }
-  } else
-#endif
-  {
-    (void)par;
+  } else {
     edge_block(w, out, fi, mark.data(), 0, T, n_exact, [&](const EdgeRecord& r) {
       if (count >= E) throw overflow();
       store(count++, r);
