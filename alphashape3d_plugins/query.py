@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .tables import State
-from .util.arrays import pair_key
+from .util.arrays import bounds, pair_key
 
 try:  # the compiled kernel is optional (pure-Python installs use numpy below)
     from . import _kernel
@@ -252,7 +252,7 @@ def _locate_numpy(spec: AlphaSpectrum, pts: NDArray[np.float64], tets: NDArray[A
     zero = np.zeros((m, 4), dtype=bool)
     if m == 0 or len(tets) == 0:
         return cell, zero
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lo, hi = bounds(pts)
     in_box = np.flatnonzero(((q >= lo) & (q <= hi)).all(axis=1))
     cur = _start_cells(spec, pts, tets, q[in_box])
     active = in_box

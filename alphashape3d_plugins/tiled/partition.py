@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..util import arrays
+
 __all__ = ["TileGrid", "Source", "Piece", "open_source", "choose_grid", "partition",
            "partition_piece", "piece_bounds", "tile_parts", "tile_points_for_memory"]
 
@@ -180,7 +182,7 @@ def piece_bounds(number: int, piece: Piece) -> tuple[NDArray[np.float64], NDArra
     block = read_piece(piece)
     if not len(block):
         return np.full(3, np.inf), np.full(3, -np.inf)
-    return block.min(axis=0), block.max(axis=0)
+    return arrays.bounds(block)
 
 
 def _as_block(block: Any) -> NDArray[np.float64]:
@@ -340,8 +342,8 @@ def bounds(src: Source) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     hi = np.full(3, -np.inf)
     for block in src.chunks():
         if len(block):
-            lo = np.minimum(lo, block.min(axis=0))
-            hi = np.maximum(hi, block.max(axis=0))
+            blo, bhi = arrays.bounds(block)
+            lo, hi = np.minimum(lo, blo), np.maximum(hi, bhi)
     return lo, hi
 
 
@@ -413,8 +415,7 @@ def partition_piece(grid: dict[str, Any], number: int, workdir: str, piece: Piec
     the tiles' raw files of that piece; returns (points per tile touched, min and max of the
     piece's points per axis, inf and -inf when it has none)."""
     block = read_piece(piece)
-    lo, hi = (block.min(axis=0), block.max(axis=0)) if len(block) else (
-        np.full(3, np.inf), np.full(3, -np.inf))
+    lo, hi = arrays.bounds(block) if len(block) else (np.full(3, np.inf), np.full(3, -np.inf))
     return bin_block(block, piece.first, TileGrid.from_dict(grid), Path(workdir),
                      number), lo, hi
 

@@ -47,6 +47,7 @@ from ..tables import (
     classify_tetrahedra,
     classify_vertices,
 )
+from ..util.arrays import bounds
 from .partition import TileGrid, part_dir, tile_parts
 
 __all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
@@ -111,7 +112,7 @@ def sentinels(pts: NDArray[np.float64], alpha_max: float) -> NDArray[np.float64]
     """Eight points far outside the halo: corners of the points' box grown by more than its
     size and 8 alpha_max on every side (slightly skewed, so they are not cospherical)."""
     if len(pts):
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        lo, hi = bounds(pts)
     else:
         lo = hi = np.zeros(3)
     grow = 2.0 * float((hi - lo).max()) + 8.0 * alpha_max
@@ -630,7 +631,7 @@ def _near(pts: NDArray[np.float64], centres: NDArray[np.float64], h: float
           ) -> NDArray[np.bool_]:
     """Mask of the points ``pts`` that may lie within ``h`` of some centre in every axis (a
     superset: the points in the 27 cells of side ``h`` round each centre's cell)."""
-    lo = pts.min(axis=0)
+    lo = bounds(pts)[0]
     cell = np.floor((pts - lo) / h).astype(np.int64) + 1
     ccell = np.floor((centres - lo) / h).astype(np.int64) + 1
     off = np.stack(np.meshgrid(*[np.arange(-1, 2)] * 3, indexing="ij"), -1).reshape(-1, 3)
