@@ -460,6 +460,7 @@ def _edges(faces: NDArray[np.int64], n_vertices: int
     order, start, count, _, _ = half_edges(faces, n_vertices)
     return order, start, count
 
+
 def _pairs_numpy(fc: _Faces, faces: NDArray[np.int64], n_vertices: int
                  ) -> tuple[NDArray[np.int64], NDArray[np.int64],
                             tuple[NDArray[np.int64], NDArray[np.int64]], int]:
@@ -594,7 +595,6 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
     return (np.asarray(twin), None if lab is None else np.asarray(lab),
             (np.asarray(gh), np.asarray(gid)), int(lost), empty,
             None if crowded is None else np.asarray(crowded))
-
 
 
 def split_nonmanifold(faces: NDArray[np.int64], face_cell: NDArray[np.int64],
