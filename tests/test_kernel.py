@@ -354,7 +354,8 @@ def test_parallel_same_tables() -> None:
 def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
     """The default (threaded table passes, sequential insertion) gives the very arrays of
     ``parallel=False``, row for row, run after run: the threaded edge pass used to emit its
-    edges in the order its blocks finished."""
+    edges in the order its blocks finished; the cells' ids come from a counting sort in chunks
+    (one per thread), which must number them as the one-chunk sort does."""
     if not _kernel.version()["tbb"]:
         pytest.skip("built without TBB")
     rng = np.random.default_rng(7)
@@ -370,7 +371,8 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
         points = points @ q
     points = np.ascontiguousarray(points)
     seq = _kernel.spectrum(points, parallel=False)
-    assert len(seq["tetra_vertices"]) > 4 * 16384  # the edge pass runs in blocks
+    # the edge pass runs in blocks, the cells' counting sort in chunks of >= 16,384 cells
+    assert len(seq["tetra_vertices"]) > 4 * 16384
     for _ in range(1 if kind == "grid" else 2):  # (CGAL takes ~3 s for this grid)
         auto = _kernel.spectrum(points, timings=True)
         assert auto.pop("timings")["parallel_tables"]

@@ -47,6 +47,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/scalable_allocator.h>
+#include <tbb/task_arena.h>
 #endif
 
 #if defined(__GLIBC__)
@@ -101,6 +102,15 @@ constexpr int kLockGrid = 50;
 constexpr std::size_t kCheckEvery = 4096;
 constexpr double kCheckSeconds = 0.2;
 
+// Chunks of the cells' counting sort: one per thread, at most 8 (each holds n counts, 8 bytes
+// per point per chunk while the triangulation lives: below the peak of the table passes).
+inline std::int64_t sort_chunks() {
+#ifdef CGAL_LINKED_WITH_TBB
+  return std::clamp<std::int64_t>(tbb::this_task_arena::max_concurrency(), 1, 8);
+#else
+  return 1;
+#endif
+}
 // Called from the calling thread between steps; may throw to abandon the computation.
 using Checkpoint = std::function<void()>;
 
@@ -180,6 +190,13 @@ struct Work {
   std::vector<std::int64_t> perm;  // rank -> input row
   std::vector<double> Pl;          // coordinates in rank order, (n, 3)
 };
+
+// w.Pl from the points and w.perm.
+inline void rank_coordinates(const double* P, std::int64_t n, Work& w) {
+  w.Pl.resize(3 * std::size_t(n));
+  for (std::int64_t r = 0; r < n; ++r)
+    std::memcpy(&w.Pl[3 * std::size_t(r)], P + 3 * w.perm[std::size_t(r)], 3 * sizeof(double));
+}
 
 // The input rows in the order of one Hilbert curve through the points (not CGAL's insertion
 // order, which is multi-scale: rounds of Hilbert-sorted subsets, so that consecutive ranks of
@@ -302,11 +319,13 @@ void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_
                                                  Traits(CGAL::make_property_map(pts), K()));
     }
     checkpoint();  // the sort takes ~0.3 s per million points
-    // With threaded tables the ranks' Hilbert sort runs beside the (sequential) insertion.
+    // With threaded tables the ranks' Hilbert sort (and the coordinates in rank order) run
+    // beside the (sequential) insertion.
     if (par_tables) {
       hilbert.t = std::thread([&]() {
         try {
           hilbert_order(P, n, w.perm);
+          rank_coordinates(P, n, w);
         } catch (...) {  // (bad_alloc) rethrown by the calling thread after the join
           hilbert.error = std::current_exception();
         }
@@ -335,7 +354,7 @@ void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_
         " rows are exact duplicates of others (remove them first)");
 
   PhaseTimer tm2 = out.timer(kTetrahedra);
-  const double serial0 = now();
+  double serial0 = now();
   // Ranks: the points' order along one Hilbert curve (hilbert_order, computed beside the
   // insertion when the tables are threaded).
   {
@@ -347,35 +366,70 @@ void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_
       v->info() = rank_of[std::size_t(v->info())];
   }
   const auto inf_v = dt.infinite_vertex();
-  // key = lowest rank of the cell's vertices; counting sort of the finite cells by key
-  std::vector<std::int64_t> start(std::size_t(n) + 1, 0);
+  // The finite cells in the container's (memory) order; the infinite ones (one per hull
+  // facet) get info -1.
+  std::vector<typename DT::Cell_handle> cells;
+  cells.reserve(dt.tds().number_of_cells());
   std::int64_t H = 0;  // hull facets = infinite cells
   for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
     if (c->has_vertex(inf_v)) {
       c->info() = -1;
       ++H;
-      continue;
+    } else {
+      cells.push_back(c);
     }
-    std::int64_t k = c->vertex(0)->info();
-    for (int i = 1; i < 4; ++i) k = std::min(k, c->vertex(i)->info());
-    c->info() = k;
-    ++start[std::size_t(k) + 1];
   }
-  for (std::size_t i = 0; i < std::size_t(n); ++i) start[i + 1] += start[i];
-  const std::int64_t T = start[std::size_t(n)];
-  // the finite cells in the container's (memory) order
-  std::vector<typename DT::Cell_handle> cells(static_cast<std::size_t>(T));
-  std::size_t j = 0;
-  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) {
-    if (c->info() < 0) continue;
-    c->info() = start[std::size_t(c->info())]++;
-    cells[j++] = c;
-  }
-  std::vector<std::int64_t>().swap(start);
+  const std::int64_t T = std::int64_t(cells.size());
+  // Cell ids: a counting sort by key = lowest rank of the cell's vertices, stable (ties in
+  // memory order).  The cells are cut into consecutive chunks, each counted on its own
+  // (the key reads four vertices per cell: the costly part, on threads), and a chunk's cells
+  // are numbered after those of earlier chunks with the same key: the same ids for any
+  // number of chunks.
+  const std::int64_t n_chunks =
+      par_tables ? std::clamp<std::int64_t>(T / (1 << 14), 1, sort_chunks()) : 1;
+  out.serial_tables += now() - serial0;
+  std::vector<std::vector<std::int64_t>> count(static_cast<std::size_t>(n_chunks));
+  auto chunk_range = [&](std::int64_t q) {
+    return std::pair<std::int64_t, std::int64_t>(T * q / n_chunks, T * (q + 1) / n_chunks);
+  };
+  for_range(n_chunks, par_tables, [&](std::int64_t q0, std::int64_t q1) {
+    for (std::int64_t q = q0; q < q1; ++q) {
+      std::vector<std::int64_t>& cnt = count[std::size_t(q)];
+      cnt.assign(std::size_t(n), 0);
+      const auto [b, e] = chunk_range(q);
+      for (std::int64_t j = b; j < e; ++j) {
+        const auto c = cells[std::size_t(j)];
+        std::int64_t k = c->vertex(0)->info();
+        for (int i = 1; i < 4; ++i) k = std::min(k, c->vertex(i)->info());
+        c->info() = k;
+        ++cnt[std::size_t(k)];
+      }
+    }
+  }, 1);
+  // count[q][k] becomes the first id of chunk q's cells of key k
+  serial0 = now();
+  std::int64_t next = 0;
+  for (std::int64_t k = 0; k < n; ++k)
+    for (auto& cnt : count) {
+      const std::int64_t m = cnt[std::size_t(k)];
+      cnt[std::size_t(k)] = next;
+      next += m;
+    }
+  out.serial_tables += now() - serial0;
+  for_range(n_chunks, par_tables, [&](std::int64_t q0, std::int64_t q1) {
+    for (std::int64_t q = q0; q < q1; ++q) {
+      std::vector<std::int64_t>& cnt = count[std::size_t(q)];
+      const auto [b, e] = chunk_range(q);
+      for (std::int64_t j = b; j < e; ++j) {
+        const auto c = cells[std::size_t(j)];
+        c->info() = cnt[std::size_t(c->info())]++;
+      }
+    }
+  }, 1);
+  std::vector<std::vector<std::int64_t>>().swap(count);
   out.T = T;
   out.F = (4 * T + H) / 2;
   out.E = n + out.F - T - 1;  // Euler: n - E + F - T = 1
-  out.serial_tables += now() - serial0;
   fill(T, H, cells);
   tm2.stop();
 }
@@ -834,11 +888,11 @@ void table_passes(const double* P, Work& w, Tables<I>& out, bool par,
                   const Checkpoint& checkpoint) {
   const std::int64_t n = out.n;
   PhaseTimer tm = out.timer(kTetrahedra);
-  const double serial0 = now();
-  w.Pl.resize(3 * std::size_t(n));
-  for (std::int64_t r = 0; r < n; ++r)
-    std::memcpy(&w.Pl[3 * std::size_t(r)], P + 3 * w.perm[std::size_t(r)], 3 * sizeof(double));
-  out.serial_tables += now() - serial0;
+  if (w.Pl.empty()) {  // (made beside the insertion when the tables are threaded)
+    const double serial0 = now();
+    rank_coordinates(P, n, w);
+    out.serial_tables += now() - serial0;
+  }
   tetra_radii(w, out, par);
   tm.stop();
   checkpoint();
