@@ -43,7 +43,7 @@ endif()
 # Sources in src/kernel/ (a folder whose name is not the module's, so that
 # `import alphashape3d_plugins._kernel` never finds a namespace package): the geometry,
 # table passes and point location in headers, the Python bindings in bindings.cpp.
-set(KERNEL_HEADERS src/kernel/buffer.hpp src/kernel/classify.hpp src/kernel/geometry.hpp
+set(KERNEL_HEADERS src/kernel/arena.hpp src/kernel/buffer.hpp src/kernel/classify.hpp src/kernel/geometry.hpp
                    src/kernel/graph.hpp src/kernel/locate.hpp src/kernel/manifold.hpp
                    src/kernel/tables.hpp src/kernel/timing.hpp)
 # NOMINSIZE: nanobind would otherwise build the module with -Os, which costs ~2x here.

@@ -26,7 +26,9 @@ def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), ord
         The tables are the same either way (up to row order and the rounding of radii
         computed from another first vertex). Ignored when built without TBB.
     timings : bool, keyword-only
-        Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks).
+        Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks, and
+        ``arena_mib``: MiB of the sequential insertion's blocks taken from memory faulted in
+        ahead of it, 0 without threaded tables).
     wide : bool, keyword-only
         int64 index columns even where int32 would do (the tests compare both).
 

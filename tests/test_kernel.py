@@ -370,12 +370,15 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
         q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
         points = points @ q
     points = np.ascontiguousarray(points)
-    seq = _kernel.spectrum(points, parallel=False)
+    seq = _kernel.spectrum(points, parallel=False, timings=True)
+    assert seq.pop("timings")["arena_mib"] == 0  # (only beside threaded tables)
     # the edge pass runs in blocks, the cells' counting sort in chunks of >= 16,384 cells
     assert len(seq["tetra_vertices"]) > 4 * 16384
     for _ in range(1 if kind == "grid" else 2):  # (CGAL takes ~3 s for this grid)
         auto = _kernel.spectrum(points, timings=True)
-        assert auto.pop("timings")["parallel_tables"]
+        tm = auto.pop("timings")
+        assert tm["parallel_tables"]
+        assert tm["arena_mib"] > 0  # the insertion's blocks came from the arena
         assert auto.keys() == seq.keys()
         for key, value in seq.items():
             np.testing.assert_array_equal(auto[key], value, err_msg=key)
@@ -483,9 +486,13 @@ def test_sphere_matches_gudhi_exact_on_raw_points() -> None:
     np.testing.assert_allclose(t["tetra_rho"][rows] ** 2, [f for _, f in tets], rtol=1e-12)
 
 
-def test_ctrl_c_interrupts_the_insertion() -> None:
+@pytest.mark.parametrize("parallel", [False, None])
+def test_ctrl_c_interrupts_the_insertion(parallel: bool | None) -> None:
     """SIGINT during a long insertion raises KeyboardInterrupt in the Python API promptly (the
-    kernel checks signals about every 0.2 s; here it must stop long before it would finish)."""
+    kernel checks signals about every 0.2 s; here it must stop long before it would finish).
+    In the default mode the insertion's blocks come from the prefaulted arena (arena.hpp):
+    the unwinding destroys the triangulation, stops the helper thread and unmaps the chunks,
+    and the next call in the same process gives the tables of an uninterrupted one."""
     import subprocess
     import sys
 
@@ -496,10 +503,15 @@ def test_ctrl_c_interrupts_the_insertion() -> None:
         "threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()\n"
         "t0 = time.perf_counter()\n"
         "try:\n"
-        "    _kernel.spectrum(p, parallel=False)\n"
+        f"    _kernel.spectrum(p, parallel={parallel})\n"
         "    print('finished')\n"
         "except KeyboardInterrupt:\n"
-        "    print('interrupted', time.perf_counter() - t0)\n")
+        "    print('interrupted', time.perf_counter() - t0)\n"
+        "q = np.random.default_rng(1).random((30_000, 3))\n"
+        f"a = _kernel.spectrum(q, parallel={parallel})\n"
+        "b = _kernel.spectrum(q, parallel=False)\n"
+        "print('again', all(np.array_equal(a[k], b[k]) for k in b))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=300)
     assert out.stdout.startswith("interrupted"), (out.stdout, out.stderr)
+    assert "again True" in out.stdout, (out.stdout, out.stderr)

@@ -1,9 +1,12 @@
 // bindings.cpp -- the nanobind module `_kernel` of alphashape3d_plugins: Python entry points
 // over the headers (geometry.hpp: radii and predicates; tables.hpp: the triangulation and the
-// spectrum tables; locate.hpp: exact point location and membership; timing.hpp).  Here only:
+// spectrum tables; locate.hpp: exact point location and membership; timing.hpp; arena.hpp:
+// the insertion's memory, faulted in ahead of it).  Here only:
 // argument checks, the GIL, Ctrl-C, and handing C++ buffers to numpy without copies.
 //
 // SPDX-License-Identifier: GPL-3.0-or-later
+
+#include "arena.hpp"  // first: it defines CGAL_ALLOCATOR for every CGAL header below
 
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
@@ -126,6 +129,7 @@ nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings, b
       tm[(std::string("peak_rss_mib_") + kPhaseNames[ph]).c_str()] = out.times.peak[ph];
     }
     tm["serial_tables"] = out.serial_tables;
+    tm["arena_mib"] = out.arena_mib;
     tm["total"] = t_total;
     tm["cpu_total"] = c_total;
     tm["triangle_exact_calls"] = out.tri_exact;
@@ -330,7 +334,9 @@ parallel : bool or None, keyword-only
     The tables are the same either way (up to row order and the rounding of radii
     computed from another first vertex). Ignored when built without TBB.
 timings : bool, keyword-only
-    Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks).
+    Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks, and
+    ``arena_mib``: MiB of the sequential insertion's blocks taken from memory faulted in
+    ahead of it, 0 without threaded tables).
 wide : bool, keyword-only
     int64 index columns even where int32 would do (the tests compare both).
 

@@ -10,16 +10,24 @@
 #include <new>
 #include <utility>
 
+#include "arena.hpp"
+
 namespace as3d {
 
 // (Tried and dropped: transparent huge pages, madvise(MADV_HUGEPAGE), made the page faults
-// take 4x more system time here; mmap(MAP_POPULATE) took the same.  So plain malloc.)
+// take 4x more system time here; mmap(MAP_POPULATE) took the same.)  malloc, or, while the
+// calling thread has recycled pages (the triangulation's, after it is destroyed: arena.hpp),
+// whole pages from them, already faulted in.
 inline void* big_alloc(std::size_t bytes) {
+  if (RecycledPages* pages = current_pages())
+    if (void* p = pages->take(bytes)) return p;
   void* p = std::malloc(bytes);
   if (!p) throw std::bad_alloc();
   return p;
 }
-inline void big_free(void* p) noexcept { std::free(p); }
+inline void big_free(void* p) noexcept {
+  if (p != nullptr && !release_mapped(p)) std::free(p);
+}
 
 template <class T>
 class Buf {
@@ -49,6 +57,7 @@ class Buf {
     if (rows >= rows_) return;
     rows_ = rows;
     const std::size_t count = std::max<std::size_t>(1, rows * std::max<std::size_t>(1, cols_));
+    if (shrink_mapped(p_, count * sizeof(T))) return;
     if (void* q = std::realloc(p_, count * sizeof(T))) p_ = static_cast<T*>(q);
   }
   // Give up ownership (the caller frees with big_free).

@@ -17,9 +17,13 @@
 // request (`wide`): the type is chosen once the insertion has counted the cells and the hull
 // facets, so F and E are known before any table is allocated.
 //
-// Memory plan (it sets the order of the work): the returned tables alone take about 1.24 GiB at
-// n = 1e6 (uniform points; 1.85 GiB with int64 indices), so the CGAL triangulation is converted to the tetrahedron tables
-// (vertices + neighbours) and destroyed before the triangle and edge tables are allocated.
+// Memory plan (it sets the order of the work): the returned tables alone take about 1.24 GiB
+// at n = 1e6 (uniform points; 1.85 GiB with int64 indices), so the CGAL triangulation is
+// converted to the tetrahedron tables (vertices + neighbours) and destroyed before the
+// triangle and edge tables are allocated.  Beside threaded tables, the sequential insertion's
+// memory is faulted in ahead of it by a helper thread, and once the triangulation is destroyed
+// the same pages hold the first table buffers (arena.hpp): fewer page faults on the critical
+// path, the same peak.
 // Triangles and edges are then derived from the tables: triangle ids by a prefix sum over the
 // faces each tet "owns" (neighbour -1 or of larger id), edges by walking around each edge once
 // (a 6-bit mark per tet).  Vertices are renumbered along one Hilbert curve and tets sorted by
@@ -31,6 +35,8 @@
 //
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
+
+#include "arena.hpp"  // before the CGAL headers (CGAL_ALLOCATOR)
 
 #include <CGAL/Delaunay_triangulation_3.h>
 #include <CGAL/Delaunay_triangulation_cell_base_3.h>
@@ -61,6 +67,7 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -102,6 +109,13 @@ constexpr int kLockGrid = 50;
 constexpr std::size_t kCheckEvery = 4096;
 constexpr double kCheckSeconds = 0.2;
 
+// At most this many bytes per point of the insertion's memory are faulted in ahead of it
+// (arena.hpp; a triangulation of uniform points takes about 600: cells of 80 bytes, ~6.8 per
+// point, and vertices of 48).  Beyond, blocks come from std::allocator.
+constexpr std::size_t kArenaBytesPerPoint = 2048;
+// The helper stays this many bytes per point ahead of the insertion (2..64 MiB; the insertion
+// takes ~120 MiB/s, the helper faults in pages ~10x faster).
+constexpr std::size_t kArenaAheadPerPoint = 64;
 // Chunks of the cells' counting sort: one per thread, at most 8 (each holds n counts, 8 bytes
 // per point per chunk while the triangulation lives: below the peak of the table passes).
 inline std::int64_t sort_chunks() {
@@ -128,6 +142,7 @@ struct Stats {
   PhaseTimes times;
   PhaseTimer timer(Phase p) { return times.timer(p); }
   bool parallel_triangulation = false, parallel_tables = false;
+  double arena_mib = 0;  // MiB of the insertion's blocks from arena.hpp
   // Wall seconds of the table passes' single-threaded steps (renumbering, the counting sort
   // of the cells, the face-id prefix sum, the vertex reductions): Amdahl's serial part.
   double serial_tables = 0;
@@ -183,8 +198,9 @@ constexpr int kEdgeEnds[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}}
 // Phase 1: CGAL triangulation -> tetrahedron tables.  The triangulation dies on return.
 //
 // Internally vertices are numbered by their rank along a Hilbert curve (a sort after the
-// insertion), and tets are sorted by their lowest-rank vertex (a counting sort).  Neighbouring simplices then sit close in memory, which is what makes the
-// table passes below cache-friendly.  `perm[rank]` maps back to the input row.
+// insertion), and tets are sorted by their lowest-rank vertex (a counting sort).  Neighbouring
+// simplices then sit close in memory, which is what makes the table passes below
+// cache-friendly.  `perm[rank]` maps back to the input row.
 
 struct Work {
   std::vector<std::int64_t> perm;  // rank -> input row
@@ -257,7 +273,7 @@ inline bool needs_wide(std::int64_t n, std::int64_t T, std::int64_t F, std::int6
 // finite cells with info() = their id; it chooses the index type and writes the cell rows.
 template <class DT, class Fill>
 void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_tables,
-                 const Checkpoint& checkpoint, Fill&& fill) {
+                 PrefaultArena* arena, const Checkpoint& checkpoint, Fill&& fill) {
   Joiner hilbert;  // declared first: joined after everything else has unwound
   bool hilbert_done = false;
   std::vector<std::pair<Point, std::int64_t>> input;
@@ -266,6 +282,10 @@ void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_
 
   checkpoint();
   PhaseTimer tm = out.timer(kTriangulation);
+  // The sequential insertion's blocks come from memory faulted in ahead of it (`arena`, the
+  // caller's; null: std::allocator).  The scope is declared before the triangulation, so the
+  // triangulation gives its blocks back to the arena when it is destroyed here.
+  ArenaScope arena_scope(arena);
   DT dt;
   double last_check = now();
   auto maybe_check = [&]() {
@@ -341,6 +361,10 @@ void triangulate(const double* P, std::int64_t n, Stats& out, Work& w, bool par_
     }
   }
   std::vector<std::pair<Point, std::int64_t>>().swap(input);
+  if (arena) {
+    arena->stop();
+    out.arena_mib = double(arena->bytes_used()) / double(1 << 20);
+  }
   if (hilbert.t.joinable()) hilbert.t.join();
   if (hilbert.error) std::rethrow_exception(hilbert.error);
   tm.stop();
@@ -922,6 +946,14 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide,
   st.parallel_tables = how.tables;
   const bool par = how.tables;
   Work w;
+  // The sequential insertion beside threaded tables gets memory faulted in ahead of it by a
+  // helper thread (arena.hpp; the other core is idle during the insertion); once the
+  // triangulation is destroyed, the same pages go to the table passes' large buffers.
+  std::unique_ptr<PrefaultArena> arena;
+  if (!how.triangulation && how.tables)
+    arena = std::make_unique<PrefaultArena>(
+        kArenaBytesPerPoint * std::size_t(n),
+        std::clamp<std::size_t>(kArenaAheadPerPoint * std::size_t(n), 2 << 20, 64 << 20));
   auto fill = [&](std::int64_t T, std::int64_t, const auto& cells) {
     if (wide || needs_wide(n, T, st.F, st.E))
       write_tets(out.emplace<Tables<std::int64_t>>(), cells, T, par);
@@ -930,11 +962,14 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide,
   };
 #ifdef CGAL_LINKED_WITH_TBB
   if (how.triangulation)
-    triangulate<ParDT>(P, n, st, w, how.tables, checkpoint, fill);
+    triangulate<ParDT>(P, n, st, w, how.tables, nullptr, checkpoint, fill);
   else
 #endif
-    triangulate<SeqDT>(P, n, st, w, how.tables, checkpoint, fill);
+    triangulate<SeqDT>(P, n, st, w, how.tables, arena.get(), checkpoint, fill);
   release_free_memory(how.triangulation);
+  RecycledPages pages(arena ? arena->take_used() : std::pair<char*, std::size_t>());
+  arena.reset();
+  PagesScope pages_scope(&pages);
   checkpoint();
   std::visit([&](auto& t) {
     static_cast<Stats&>(t) = st;

@@ -1,0 +1,347 @@
+// arena.hpp -- memory for the triangulation's containers, faulted in ahead of the insertion.
+//
+// CGAL's Compact_container (the cells and vertices of a triangulation) takes its blocks from
+// CGAL_ALLOCATOR(T) and threads its free list through every new block at once, so each block's
+// pages are first touched, one page fault and one zeroed page at a time, by the inserting
+// thread: about 10% of a sequential insertion at 1e6 points (measured: the same insertion on
+// memory already faulted in took 4.6-4.7 s instead of 5.1 s; docs/performance_kernel.md).
+// The sequential insertion uses one core; while it runs, a helper thread faults in the pages
+// of one reserved range a little ahead of it, and the insertion's large blocks are cut from
+// the front of that range.
+//
+// The arena is active only in the thread that set it (`ArenaScope`), for allocations of at
+// least kArenaMinBytes (the containers' blocks; CGAL's small allocations, e.g. the GMP
+// numbers of the exact predicates, go to std::allocator as before), and only where the
+// helper is ahead (else std::allocator: the insertion never waits for it).  Blocks are never
+// given back one at a time: the arena's memory goes when the arena dies, after the
+// triangulation (declare the arena first), or to RecycledPages.  Where mmap is missing the
+// arena hands out nothing and CGAL_ALLOCATOR is std::allocator in effect.
+//
+// After the insertion the same pages, already faulted in, are given to the table passes'
+// large buffers (`RecycledPages`, taken by buffer.hpp's big_alloc in the thread that set them):
+// the triangulation is destroyed before the triangle and edge tables are allocated, so its
+// memory would otherwise be unmapped and fresh pages faulted in again for the tables.  Such a
+// buffer is a range of whole pages; it is recorded in `mapped_ranges()`, and big_free unmaps
+// it, from any thread (numpy frees the tables whenever it drops them).
+//
+// This header must come before any CGAL header (it defines CGAL_ALLOCATOR).
+//
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+
+#ifdef CGAL_ALLOCATOR
+#error "arena.hpp must be included before any CGAL header"
+#endif
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#if defined(__unix__) || defined(__APPLE__)
+#include <sys/mman.h>
+#include <unistd.h>
+#define AS3D_HAVE_MMAP 1
+#else
+#define AS3D_HAVE_MMAP 0
+#endif
+
+namespace as3d {
+
+constexpr std::size_t kArenaMinBytes = std::size_t(64) << 10;  // smaller: std::allocator
+constexpr std::size_t kArenaStep = std::size_t(2) << 20;       // the helper's steps
+
+inline std::size_t page_size() {
+#if AS3D_HAVE_MMAP
+  static const std::size_t page = std::size_t(sysconf(_SC_PAGESIZE));
+  return page;
+#else
+  return 4096;
+#endif
+}
+
+inline std::size_t round_to_pages(std::size_t bytes) {
+  const std::size_t page = page_size();
+  return (bytes + page - 1) / page * page;
+}
+
+class PrefaultArena {
+ public:
+  // `max_bytes` of address space are reserved (MAP_NORESERVE: nothing is committed until the
+  // helper touches it); blocks are cut from the front, in order; the helper keeps `ahead`
+  // bytes faulted in beyond the front (more would only raise the peak of small inputs).
+  PrefaultArena(std::size_t max_bytes, std::size_t ahead) : ahead_(ahead) {
+#if AS3D_HAVE_MMAP
+    const std::size_t size = round_to_pages(max_bytes);
+    void* m = mmap(nullptr, size, PROT_READ | PROT_WRITE,
+                   MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (m == MAP_FAILED) return;  // no arena: std::allocator
+    base_ = static_cast<char*>(m);
+    mapped_ = size;
+    helper_ = std::thread([this]() { prefault(); });
+#else
+    (void)max_bytes;
+#endif
+  }
+  PrefaultArena(const PrefaultArena&) = delete;
+  PrefaultArena& operator=(const PrefaultArena&) = delete;
+  ~PrefaultArena() {
+    stop();
+#if AS3D_HAVE_MMAP
+    if (base_ != nullptr) munmap(base_, mapped_);
+#endif
+  }
+
+  // The helper stops (the insertion is over) and the reservation beyond the used front is
+  // unmapped (the pages faulted in ahead and never used, and the untouched rest).
+  void stop() {
+    stop_.store(true, std::memory_order_release);
+    if (helper_.joinable()) helper_.join();
+#if AS3D_HAVE_MMAP
+    const std::size_t keep = round_to_pages(offset_);
+    if (base_ != nullptr && keep < mapped_) {
+      munmap(base_ + keep, mapped_ - keep);
+      mapped_ = keep;
+      ready_.store(std::min(ready_.load(std::memory_order_acquire), keep),
+                   std::memory_order_release);
+    }
+#endif
+  }
+
+  // `bytes` from the part already faulted in (64-byte aligned), or nullptr: the caller then
+  // uses std::allocator (the insertion never waits for the helper).
+  void* allocate(std::size_t bytes) {
+    bytes = (bytes + 63) & ~std::size_t(63);
+    if (base_ == nullptr || offset_ + bytes > ready_.load(std::memory_order_acquire))
+      return nullptr;
+    void* p = base_ + offset_;
+    offset_ += bytes;
+    offset_out_.store(offset_, std::memory_order_release);
+    return p;
+  }
+
+  // Whether p was cut from this arena (then it is not freed on its own).
+  bool owns(const void* p) const {
+    const auto* c = static_cast<const char*>(p);
+    return base_ != nullptr && c >= base_ && c < base_ + offset_;
+  }
+
+  std::size_t bytes_used() const { return offset_; }
+
+  // The used front, whole pages (for RecycledPages, once nothing cut from it is alive: the
+  // triangulation is destroyed); the arena forgets it.
+  std::pair<char*, std::size_t> take_used() {
+    stop();
+    std::pair<char*, std::size_t> out(base_, base_ != nullptr ? mapped_ : 0);
+    base_ = nullptr;
+    mapped_ = 0;
+    offset_ = 0;
+    return out;
+  }
+
+ private:
+  // The helper: keeps `ahead_` bytes faulted in beyond the front in use, one byte written
+  // per page, always beyond what has been published (so never where the insertion writes).
+  void prefault() {
+#if AS3D_HAVE_MMAP
+    const std::size_t page = page_size();
+    std::size_t ready = 0;
+    while (!stop_.load(std::memory_order_acquire) && ready < mapped_) {
+      if (ready >= offset_out_.load(std::memory_order_acquire) + ahead_) {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      const std::size_t end = std::min(mapped_, ready + kArenaStep);
+      volatile char* c = base_;
+      for (std::size_t off = ready; off < end; off += page) c[off] = 0;
+      ready = end;
+      ready_.store(ready, std::memory_order_release);
+    }
+#endif
+  }
+
+  char* base_ = nullptr;
+  std::size_t ahead_;
+  std::size_t mapped_ = 0;                 // bytes mapped from base_
+  std::atomic<std::size_t> ready_{0};      // bytes faulted in from base_ (helper)
+  std::atomic<std::size_t> offset_out_{0}; // offset_, for the helper
+  std::atomic<bool> stop_{false};
+  std::size_t offset_ = 0;                 // bytes handed out (the owning thread only)
+  std::thread helper_;
+};
+
+// Ranges of whole pages handed out by RecycledPages and not yet freed: start -> bytes.
+struct MappedRanges {
+  std::mutex mutex;
+  std::unordered_map<const void*, std::size_t> bytes;
+};
+inline MappedRanges& mapped_ranges() {
+  static MappedRanges ranges;
+  return ranges;
+}
+
+// If p was handed out by RecycledPages: unmap it and return true.
+inline bool release_mapped(void* p) noexcept {
+#if AS3D_HAVE_MMAP
+  MappedRanges& r = mapped_ranges();
+  std::size_t bytes = 0;
+  {
+    std::lock_guard<std::mutex> lock(r.mutex);
+    if (r.bytes.empty()) return false;
+    auto it = r.bytes.find(p);
+    if (it == r.bytes.end()) return false;
+    bytes = it->second;
+    r.bytes.erase(it);
+  }
+  munmap(p, bytes);
+  return true;
+#else
+  (void)p;
+  return false;
+#endif
+}
+
+// If p was handed out by RecycledPages: keep its first `bytes` (whole pages), unmap the rest,
+// and return true.
+inline bool shrink_mapped(void* p, std::size_t bytes) noexcept {
+#if AS3D_HAVE_MMAP
+  const std::size_t keep = std::max<std::size_t>(page_size(), round_to_pages(bytes));
+  MappedRanges& r = mapped_ranges();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  if (r.bytes.empty()) return false;
+  auto it = r.bytes.find(p);
+  if (it == r.bytes.end()) return false;
+  if (keep < it->second) {
+    munmap(static_cast<char*>(p) + keep, it->second - keep);
+    it->second = keep;
+  }
+  return true;
+#else
+  (void)p;
+  (void)bytes;
+  return false;
+#endif
+}
+
+// Chunks of pages already faulted in (the triangulation's, once it is destroyed), cut into
+// ranges of whole pages for large buffers; what is not handed out is unmapped at the end.
+class RecycledPages {
+ public:
+  static constexpr std::size_t kMinBytes = std::size_t(1) << 20;  // smaller: malloc
+
+  RecycledPages() = default;
+  // [range.first, range.first + range.second): whole pages, faulted in, owned from now on.
+  explicit RecycledPages(std::pair<char*, std::size_t> range) {
+    if (range.first != nullptr && range.second > 0)
+      free_.emplace_back(range.first, range.first + range.second);
+  }
+  RecycledPages(const RecycledPages&) = delete;
+  RecycledPages& operator=(const RecycledPages&) = delete;
+  ~RecycledPages() {
+#if AS3D_HAVE_MMAP
+    for (const auto& [b, e] : free_)
+      if (e > b) munmap(b, std::size_t(e - b));
+#endif
+  }
+
+  // `bytes` rounded up to whole pages from the first free range that holds them, or nullptr.
+  void* take(std::size_t bytes) {
+    if (bytes < kMinBytes) return nullptr;
+    const std::size_t need = round_to_pages(bytes);
+    for (auto& [b, e] : free_) {
+      if (std::size_t(e - b) < need) continue;
+      char* p = b;
+      b += need;
+      MappedRanges& r = mapped_ranges();
+      std::lock_guard<std::mutex> lock(r.mutex);
+      r.bytes.emplace(p, need);
+      return p;
+    }
+    return nullptr;
+  }
+
+ private:
+  std::vector<std::pair<char*, char*>> free_;  // [begin, end) not handed out
+};
+
+// The recycled pages of the calling thread, if any (set by PagesScope).
+inline RecycledPages*& current_pages() {
+  static thread_local RecycledPages* pages = nullptr;
+  return pages;
+}
+
+class PagesScope {
+ public:
+  explicit PagesScope(RecycledPages* pages) : previous_(current_pages()) {
+    current_pages() = pages;
+  }
+  ~PagesScope() { current_pages() = previous_; }
+  PagesScope(const PagesScope&) = delete;
+  PagesScope& operator=(const PagesScope&) = delete;
+
+ private:
+  RecycledPages* previous_;
+};
+
+// The arena of the calling thread, if any (set by ArenaScope).
+inline PrefaultArena*& current_arena() {
+  static thread_local PrefaultArena* arena = nullptr;
+  return arena;
+}
+
+// Makes `arena` the calling thread's arena for the scope's lifetime.
+class ArenaScope {
+ public:
+  explicit ArenaScope(PrefaultArena* arena) : previous_(current_arena()) {
+    current_arena() = arena;
+  }
+  ~ArenaScope() { current_arena() = previous_; }
+  ArenaScope(const ArenaScope&) = delete;
+  ArenaScope& operator=(const ArenaScope&) = delete;
+
+ private:
+  PrefaultArena* previous_;
+};
+
+// CGAL_ALLOCATOR(T): std::allocator, except for large blocks while an arena is active.
+template <class T>
+struct ArenaAllocator {
+  using value_type = T;
+  ArenaAllocator() noexcept = default;
+  template <class U>
+  ArenaAllocator(const ArenaAllocator<U>&) noexcept {}
+  template <class U>
+  struct rebind {
+    using other = ArenaAllocator<U>;
+  };
+
+  T* allocate(std::size_t count) {
+    const std::size_t bytes = count * sizeof(T);
+    if (PrefaultArena* a = current_arena(); a != nullptr && bytes >= kArenaMinBytes)
+      if (void* p = a->allocate(bytes)) return static_cast<T*>(p);
+    return std::allocator<T>().allocate(count);
+  }
+  void deallocate(T* p, std::size_t count) noexcept {
+    if (PrefaultArena* a = current_arena(); a != nullptr && a->owns(p)) return;
+    std::allocator<T>().deallocate(p, count);
+  }
+  template <class U>
+  bool operator==(const ArenaAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const ArenaAllocator<U>&) const noexcept {
+    return false;
+  }
+};
+
+}  // namespace as3d
+
+#define CGAL_ALLOCATOR(T) ::as3d::ArenaAllocator<T>
