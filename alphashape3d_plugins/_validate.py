@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -40,7 +41,10 @@ def _to_array(points: Any) -> Any:
 
 def _as_numeric(raw: Any, name: str) -> NDArray:
     """``raw`` as an ndarray of real numbers (bool and integer included), or raise."""
-    if isinstance(raw, np.ma.MaskedArray):
+    # (numpy imports numpy.ma on first use of np.ma, ~10 ms: an array cannot be masked
+    # before numpy.ma is loaded)
+    ma = sys.modules.get("numpy.ma")
+    if ma is not None and isinstance(raw, ma.MaskedArray):
         raise ValueError(f"{name} must be a plain array, got a masked array: fill or drop the "
                          "masked rows first (e.g. arr[~arr.mask.any(axis=1)].data)")
     try:

@@ -115,11 +115,13 @@ class AlphaSpectrum:
         #: pymeshlab input object (empty for plain arrays); meshes pass them on.
         self.point_attributes: dict[str, NDArray[np.float64]] = {}
         # Upward on purpose (listed in tests/test_layers.py): convert/hosts.py alone decides
-        # which host an object comes from, and the adapters read its attributes.
-        from .convert import attributes_from_object, host_of
+        # which host an object comes from, and the adapters read its attributes. (A plain
+        # ndarray has none: no import of the adapters, ~12 ms on the first call.)
+        if not isinstance(points, np.ndarray):
+            from .convert import attributes_from_object, host_of
 
-        if host_of(points) is not None:
-            self.point_attributes = attributes_from_object(points)
+            if host_of(points) is not None:
+                self.point_attributes = attributes_from_object(points)
         self.points_perturbed: NDArray[np.float64] | None = prep.perturbed
         assert prep.backend is not None
         label = f"triangulate {len(prep.coords)} points ({prep.backend.name})"

@@ -34,3 +34,17 @@ def test_meshlab_filter_imports_pymeshlab_on_use() -> None:
     assert "pymeshlab" not in mods
     mods = _modules_after("import meshlab_filter\nmeshlab_filter.DEFAULT_ALPHA")
     assert "pymeshlab" in mods
+
+
+@pytest.mark.skipif(importlib.util.find_spec("alphashape3d_plugins._kernel") is None,
+                    reason="needs the compiled kernel")
+def test_a_spectrum_of_an_array_loads_no_adapters() -> None:
+    """The first ``AlphaSpectrum`` of a plain array loads neither the host adapters
+    (``alphashape3d_plugins.convert``: a plain array comes from no host) nor ``numpy.ma`` (an
+    array cannot be masked before numpy.ma is loaded): ~22 ms of the first call before."""
+    mods = _modules_after(
+        "import numpy as np\n"
+        "from alphashape3d_plugins import AlphaSpectrum\n"
+        "AlphaSpectrum(np.random.default_rng(0).random((200, 3)), backend='cgal').at(0.5).volume")
+    assert "alphashape3d_plugins.convert" not in mods
+    assert "numpy.ma" not in mods
