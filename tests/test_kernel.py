@@ -498,6 +498,8 @@ def test_ctrl_c_interrupts_the_insertion(parallel: bool | None) -> None:
 
     code = (
         "import os, signal, threading, time, numpy as np\n"
+        # Python's handler even when started with SIGINT ignored (a background job)
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "from alphashape3d_plugins import _kernel\n"
         "p = np.random.default_rng(0).random((600_000, 3))\n"
         "threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()\n"

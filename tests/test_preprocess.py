@@ -158,7 +158,10 @@ def test_too_large_input_is_refused_quickly_and_small() -> None:
 
 def test_ctrl_c_during_qhull_reaches_the_caller_quickly() -> None:
     code = """
-        import sys, time, numpy as np
+        import signal, sys, time, numpy as np
+        # Python's Ctrl-C handler, even when this process was started with SIGINT ignored
+        # (a background job of a non-interactive shell): then Python keeps it ignored
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         from alphashape3d_plugins import AlphaSpectrum
         rng = np.random.default_rng(0)
         s = rng.normal(size=(400_000, 3))
