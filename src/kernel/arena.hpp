@@ -271,44 +271,32 @@ class RecycledPages {
   std::vector<std::pair<char*, char*>> free_;  // [begin, end) not handed out
 };
 
-// The recycled pages of the calling thread, if any (set by PagesScope).
-inline RecycledPages*& current_pages() {
-  static thread_local RecycledPages* pages = nullptr;
-  return pages;
+// The calling thread's current arena or recycled pages (null: none), and the scope that sets
+// it for its lifetime.
+template <class T>
+inline T*& thread_current() {
+  static thread_local T* current = nullptr;
+  return current;
 }
 
-class PagesScope {
+template <class T>
+class ThreadScope {
  public:
-  explicit PagesScope(RecycledPages* pages) : previous_(current_pages()) {
-    current_pages() = pages;
+  explicit ThreadScope(T* value) : previous_(thread_current<T>()) {
+    thread_current<T>() = value;
   }
-  ~PagesScope() { current_pages() = previous_; }
-  PagesScope(const PagesScope&) = delete;
-  PagesScope& operator=(const PagesScope&) = delete;
+  ~ThreadScope() { thread_current<T>() = previous_; }
+  ThreadScope(const ThreadScope&) = delete;
+  ThreadScope& operator=(const ThreadScope&) = delete;
 
  private:
-  RecycledPages* previous_;
+  T* previous_;
 };
 
-// The arena of the calling thread, if any (set by ArenaScope).
-inline PrefaultArena*& current_arena() {
-  static thread_local PrefaultArena* arena = nullptr;
-  return arena;
-}
-
-// Makes `arena` the calling thread's arena for the scope's lifetime.
-class ArenaScope {
- public:
-  explicit ArenaScope(PrefaultArena* arena) : previous_(current_arena()) {
-    current_arena() = arena;
-  }
-  ~ArenaScope() { current_arena() = previous_; }
-  ArenaScope(const ArenaScope&) = delete;
-  ArenaScope& operator=(const ArenaScope&) = delete;
-
- private:
-  PrefaultArena* previous_;
-};
+using ArenaScope = ThreadScope<PrefaultArena>;
+using PagesScope = ThreadScope<RecycledPages>;
+inline PrefaultArena* current_arena() { return thread_current<PrefaultArena>(); }
+inline RecycledPages* current_pages() { return thread_current<RecycledPages>(); }
 
 // CGAL_ALLOCATOR(T): std::allocator, except for large blocks while an arena is active.
 template <class T>
