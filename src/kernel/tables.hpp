@@ -110,9 +110,10 @@ constexpr std::size_t kCheckEvery = 4096;
 constexpr double kCheckSeconds = 0.2;
 
 // At most this many bytes per point of the insertion's memory are faulted in ahead of it
-// (arena.hpp; a triangulation of uniform points takes about 600: cells of 80 bytes, ~6.8 per
-// point, and vertices of 48).  Beyond, blocks come from std::allocator.
-constexpr std::size_t kArenaBytesPerPoint = 2048;
+// (arena.hpp; a triangulation of uniform points takes about 585: cells of 80 bytes, ~6.8 per
+// point, and vertices of 48).  Beyond, blocks come from std::allocator.  The reservation is
+// address space only, but counts against a `ulimit -v` while the insertion runs.
+constexpr std::size_t kArenaBytesPerPoint = 1024;
 // The helper stays this many bytes per point ahead of the insertion (2..64 MiB; the insertion
 // takes ~120 MiB/s, the helper faults in pages ~10x faster).
 constexpr std::size_t kArenaAheadPerPoint = 64;
