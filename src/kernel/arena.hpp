@@ -230,45 +230,40 @@ inline bool shrink_mapped(void* p, std::size_t bytes) noexcept {
 #endif
 }
 
-// Chunks of pages already faulted in (the triangulation's, once it is destroyed), cut into
-// ranges of whole pages for large buffers; what is not handed out is unmapped at the end.
+// Pages already faulted in (the triangulation's, once it is destroyed), cut from the front
+// into ranges of whole pages for large buffers; what is not handed out is unmapped at the end.
 class RecycledPages {
  public:
   static constexpr std::size_t kMinBytes = std::size_t(1) << 20;  // smaller: malloc
 
   RecycledPages() = default;
   // [range.first, range.first + range.second): whole pages, faulted in, owned from now on.
-  explicit RecycledPages(std::pair<char*, std::size_t> range) {
-    if (range.first != nullptr && range.second > 0)
-      free_.emplace_back(range.first, range.first + range.second);
-  }
+  explicit RecycledPages(std::pair<char*, std::size_t> range)
+      : next_(range.first), end_(range.first != nullptr ? range.first + range.second : nullptr) {}
   RecycledPages(const RecycledPages&) = delete;
   RecycledPages& operator=(const RecycledPages&) = delete;
   ~RecycledPages() {
 #if AS3D_HAVE_MMAP
-    for (const auto& [b, e] : free_)
-      if (e > b) munmap(b, std::size_t(e - b));
+    if (end_ > next_) munmap(next_, std::size_t(end_ - next_));
 #endif
   }
 
-  // `bytes` rounded up to whole pages from the first free range that holds them, or nullptr.
+  // `bytes` rounded up to whole pages from the front of what is left, or nullptr.
   void* take(std::size_t bytes) {
     if (bytes < kMinBytes) return nullptr;
     const std::size_t need = round_to_pages(bytes);
-    for (auto& [b, e] : free_) {
-      if (std::size_t(e - b) < need) continue;
-      char* p = b;
-      b += need;
-      MappedRanges& r = mapped_ranges();
-      std::lock_guard<std::mutex> lock(r.mutex);
-      r.bytes.emplace(p, need);
-      return p;
-    }
-    return nullptr;
+    if (std::size_t(end_ - next_) < need) return nullptr;
+    char* p = next_;
+    next_ += need;
+    MappedRanges& r = mapped_ranges();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    r.bytes.emplace(p, need);
+    return p;
   }
 
  private:
-  std::vector<std::pair<char*, char*>> free_;  // [begin, end) not handed out
+  char* next_ = nullptr;  // [next_, end_): not handed out
+  char* end_ = nullptr;
 };
 
 // The calling thread's current arena or recycled pages (null: none), and the scope that sets
