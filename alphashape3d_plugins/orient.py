@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .delaunay import ORIENT_TRUST, _odd, cell_quality, signed_volumes6
+from .delaunay import ORIENT_TRUST, _mismatch, _odd, cell_quality, signed_volumes6
 from .mesh import half_edges
 
 __all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
@@ -116,13 +116,7 @@ def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],
         u = unknown[has]
         j = np.argmax(ok[has], axis=1)
         w = nb[has, j]
-        # the vertex of w not in u
-        wv = cells[w]
-        outside = ~(wv[:, :, None] == cells[u][:, None, :]).any(axis=2)
-        other = wv[np.arange(len(w)), np.argmax(outside, axis=1)]
-        seq = cells[u].copy()
-        seq[np.arange(len(u)), j] = other
-        known[u] = (known[w] ^ ~_odd(wv, seq)).astype(np.int8)
+        known[u] = (known[w] ^ _mismatch(cells, u, j, w)).astype(np.int8)
         unknown = unknown[~has]
     return known[which] == 1
 
