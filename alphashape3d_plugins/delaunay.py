@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from . import tables
 from ._geometry import cross, dot
 from .tolerances import TOL
-from .util.arrays import pair_key
+from .util.arrays import kernel_indices, pair_key
 
 __all__ = ["Triangulation", "signed_volumes6", "flat_cells", "cell_quality", "orient_cells",
            "orientation_conflicts",
@@ -378,15 +378,6 @@ def _kernel_fn(name: str) -> Any:
     return getattr(_kernel_graph(), name, None)
 
 
-def _links(a: NDArray[np.integer], b: NDArray[np.integer]
-           ) -> tuple[NDArray[np.integer], NDArray[np.integer]]:
-    """Link ends as the kernel's graph functions take them: both int32 (kept as they are,
-    when they are), else both int64; C-contiguous."""
-    if a.dtype == np.int32 and b.dtype == np.int32:
-        return np.ascontiguousarray(a), np.ascontiguousarray(b)
-    return np.ascontiguousarray(a, dtype=np.int64), np.ascontiguousarray(b, dtype=np.int64)
-
-
 def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer], *,
                      roots: bool = False
                      ) -> tuple[int, NDArray[np.int32], NDArray[np.integer] | None]:
@@ -416,7 +407,7 @@ def label_components(n_nodes: int, a: NDArray[np.integer], b: NDArray[np.integer
     """
     k = _kernel_graph()
     if k is not None and n_nodes < 2**31 - 1:
-        count, lab, root = k.label_components(int(n_nodes), *_links(a, b), roots=roots)
+        count, lab, root = k.label_components(int(n_nodes), *kernel_indices(a, b), roots=roots)
         return int(count), lab, root
     from scipy import sparse
     from scipy.sparse import csgraph

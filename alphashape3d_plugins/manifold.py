@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 
 from .delaunay import label_components
 from .mesh import half_edges
-from .util.arrays import flat_index
+from .util.arrays import flat_index, kernel_indices
 
 __all__ = ["solid_twins", "empty_twins", "fan_labels", "round_step", "split_nonmanifold"]
 
@@ -58,14 +58,6 @@ def _kernel_repair() -> Any:
 
     mod = load_kernel()
     return mod if mod is not None and hasattr(mod, "manifold_pairs") else None
-
-
-def _same_index_dtype(*arrays: NDArray[np.integer]) -> tuple[NDArray[np.integer], ...]:
-    """The arrays as one index dtype the kernel takes: int32 when all are (no copy), else
-    int64; C-contiguous (no copy when they are)."""
-    if all(a.dtype == np.int32 for a in arrays):
-        return tuple(np.ascontiguousarray(a) for a in arrays)
-    return tuple(np.ascontiguousarray(a, dtype=np.int64) for a in arrays)
 
 
 def _local(rows: NDArray[np.int64], v: NDArray[np.int64]) -> NDArray[np.int64]:
@@ -497,8 +489,8 @@ def _repair_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.
     numpy rounds, decide: the same result where both run, tests/test_mesh_kernel.py)."""
     if kernel is None or not hasattr(kernel, "manifold_repair"):
         return None
-    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
-    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    fs, fcell = kernel_indices(faces, np.asarray(face_cell))
+    cs, nb = kernel_indices(np.asarray(cells), np.asarray(neighbors))
     try:
         done = kernel.manifold_repair(fs, fcell, cs, nb, np.ascontiguousarray(solid, dtype=bool))
     except ValueError:
@@ -573,8 +565,8 @@ def _pairs_kernel(kernel: Any, faces: NDArray[np.int64], face_cell: NDArray[np.i
     of range: the numpy code then runs, as before)."""
     if kernel is None:
         return None
-    fs, fcell = _same_index_dtype(faces, np.asarray(face_cell))
-    cs, nb = _same_index_dtype(np.asarray(cells), np.asarray(neighbors))
+    fs, fcell = kernel_indices(faces, np.asarray(face_cell))
+    cs, nb = kernel_indices(np.asarray(cells), np.asarray(neighbors))
     sol = np.ascontiguousarray(solid, dtype=bool)
     try:
         twin, lab, gh, gid, crowded, lost, local, fmap = kernel.manifold_pairs(fs, fcell, cs,

@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["readonly", "unique_rows", "as_int64", "pair_key", "flat_index", "bounds"]
+__all__ = ["readonly", "unique_rows", "as_int64", "pair_key", "flat_index", "bounds",
+           "kernel_indices"]
 
 
 def as_int64(a: Any) -> NDArray[np.int64]:
@@ -29,6 +30,14 @@ def flat_index(rows: Any, cols: Any, width: int) -> NDArray[np.int64]:
     """``rows * width + cols`` in int64: the flat position of ``(row, col)`` in a C-contiguous
     ``(.., width)`` table (e.g. ``4 * cell + column`` of the tetrahedra)."""
     return pair_key(rows, cols, width)
+
+
+def kernel_indices(*arrays: NDArray[np.integer]) -> tuple[NDArray[np.integer], ...]:
+    """Index arrays as the compiled kernel takes them, in one dtype: int32 when all are (no
+    copy), else int64; C-contiguous (no copy when they are)."""
+    if all(a.dtype == np.int32 for a in arrays):
+        return tuple(np.ascontiguousarray(a) for a in arrays)
+    return tuple(np.ascontiguousarray(a, dtype=np.int64) for a in arrays)
 
 
 def bounds(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
