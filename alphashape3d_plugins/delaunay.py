@@ -102,18 +102,23 @@ def cell_quality(points: NDArray[np.float64], tets: NDArray[np.int64],
     return np.where(np.isfinite(q), q, 0.0)
 
 
-def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``."""
-    pos = np.zeros(seq.shape, dtype=np.int8)  # place of each entry of seq in the cell's row
-    for k in range(4):  # column compares (as argmax of cells == seq[:, k], 2.6x faster)
-        s = seq[:, k]
-        for j in (1, 2, 3):
-            pos[:, k] += np.int8(j) * (cells[:, j] == s)
-    odd = np.zeros(len(seq), dtype=bool)
-    for i in range(4):
-        for j in range(i + 1, 4):
-            odd ^= pos[:, i] > pos[:, j]
+def _inversions_odd(rows: NDArray[np.integer]) -> NDArray[np.bool_]:
+    """True where the rows of ``rows`` (k, c) have an odd number of inversions (pairs
+    ``i < j`` with ``rows[:, i] > rows[:, j]``): the parity of the permutation that sorts
+    them. Any integer dtype; column compares, no copies of the rows."""
+    c = rows.shape[1]
+    odd = np.zeros(len(rows), dtype=bool)
+    for i in range(c):
+        for j in range(i + 1, c):
+            odd ^= rows[:, i] > rows[:, j]
     return odd
+
+
+def _odd(cells: NDArray[np.int64], seq: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """True where the rows of ``seq`` (k, 4) are odd permutations of the rows of ``cells``
+    (each row of ``seq`` holds the same four distinct vertices as its cell's): the two rows'
+    sorting permutations differ in parity."""
+    return _inversions_odd(seq) ^ _inversions_odd(cells)
 
 
 def _mismatch(cells: NDArray[np.int64], a: NDArray[np.int64], j: NDArray[np.int64],

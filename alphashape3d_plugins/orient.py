@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .delaunay import ORIENT_TRUST, _mismatch, _odd, cell_quality, signed_volumes6
+from .delaunay import ORIENT_TRUST, _inversions_odd, _mismatch, cell_quality, signed_volumes6
 from .mesh import half_edges
 
 __all__ = ["faces_into", "cell_parity", "outward_flip", "orient_sheets"]
@@ -44,7 +44,12 @@ def faces_into(cells: NDArray[np.int64], tri: NDArray[np.int64], opposite: NDArr
         True where ``(a, b, c, opposite)`` is an even permutation of the cell's row, i.e. the
         normal ``(b - a) x (c - a)`` points to ``opposite``. Exact (no coordinates).
     """
-    return ~_odd(cells, np.c_[tri, opposite])
+    # the parity of (a, b, c, opposite) is that of (a, b, c) and of the vertices after
+    # the opposite one: no (k, 4) sequence is formed
+    odd = _inversions_odd(cells) ^ _inversions_odd(tri)
+    for j in range(3):
+        odd ^= tri[:, j] > opposite
+    return ~odd
 
 
 def cell_parity(cells: NDArray[np.int64], neighbors: NDArray[np.int64],

@@ -163,6 +163,35 @@ def test_faces_into_reads_the_cell_order():
     assert not faces_into(cell, np.array([[0, 2, 1]]), np.array([3]))[0]
 
 
+@pytest.mark.parametrize("dtype", [np.int32, np.int64])
+def test_faces_into_is_the_sign_of_the_orientation_on_every_ordering(dtype):
+    # every ordering of the cell's row and of the triangle's against the determinant's sign,
+    # with vertex ids in every relative order (the inversion-parity identity behind it)
+    rng = np.random.default_rng(5)
+    pts = rng.random((40, 3))
+    cells, tri, opp, want = [], [], [], []
+    for _ in range(60):
+        v = rng.choice(len(pts), 4, replace=False)
+        for perm in itertools.permutations(range(4)):
+            c = v[list(perm)]
+            pos = signed_volumes6(pts, c[None])[0] > 0
+            for k in range(4):
+                face = np.delete(c, k)
+                for fperm in itertools.permutations(range(3)):
+                    f = face[list(fperm)]
+                    # (b - a) x (c - a) points to the opposite vertex in a positive cell
+                    d = np.dot(np.cross(pts[f[1]] - pts[f[0]], pts[f[2]] - pts[f[0]]),
+                               pts[c[k]] - pts[f[0]])
+                    cells.append(c if pos else c[[1, 0, 2, 3]])
+                    tri.append(f)
+                    opp.append(c[k])
+                    want.append(d > 0)
+    cells_a = np.array(cells, dtype=dtype)
+    got = faces_into(cells_a, np.array(tri, dtype=dtype), np.array(opp, dtype=dtype))
+    np.testing.assert_array_equal(got, np.array(want))
+    assert 0.3 < np.mean(want) < 0.7
+
+
 def test_cell_parity_follows_neighbours_into_flat_cells():
     # a flat cell (two ring points on one ray from the edge) between two proper cells
     pts, cells = star([0.0, 1.0, 1.0, 2.5, 4.0], [1.0, 1.0, 2.0, 1.0, 1.0])

@@ -146,12 +146,15 @@ def _unique_points(pts: NDArray[np.float64], ids: NDArray[np.int64]
     keeps the first copy first."""
     if not len(pts):
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    xs = np.sort(pts[:, 0])
+    if (xs[1:] != xs[:-1]).all():  # no two points share x (the usual case): no duplicates
+        return np.arange(len(pts), dtype=np.int64), np.arange(len(pts), dtype=np.int64)
     order = np.lexsort((pts[:, 2], pts[:, 1], pts[:, 0]))  # stable: ties in global order
     srt = pts[order]
     new = np.empty(len(pts), dtype=bool)
     new[0] = True
     np.any(srt[1:] != srt[:-1], axis=1, out=new[1:])
-    if new.all():  # no duplicates (the usual case): every row is its own first copy
+    if new.all():  # no duplicates: every row is its own first copy
         return np.arange(len(pts), dtype=np.int64), np.arange(len(pts), dtype=np.int64)
     group = np.cumsum(new) - 1
     first = order[new]
@@ -207,19 +210,19 @@ def input_rows(d: Path, core: NDArray[np.bool_], ids: NDArray[np.int64]
     return ids[rows], rows
 
 
-def _entry_kept(t: dict[str, NDArray], kind: str, amax: float
+def _entry_kept(t: dict[str, NDArray], kind: str, amax: float, rows: NDArray[np.int64]
                 ) -> tuple[NDArray[np.int64], NDArray, NDArray[np.bool_], NDArray[np.float64],
                            NDArray[np.float64]]:
-    """The ``kind`` ("triangle" or "edge") rows of the kernel's tables whose entry value is
-    <= alpha_max (the others are EXTERIOR at every allowed alpha; a simplex with a sentinel
-    vertex has an entry value far above it): (rows, vertices, attached, low, mu) of those,
-    the kernel's arrays popped from ``t`` (freed as used)."""
-    att = t.pop(f"{kind}_attached")
-    mu = t.pop(f"{kind}_mu")
-    low = np.where(att, mu, t.pop(f"{kind}_rho"))
+    """Of the ``kind`` ("triangle" or "edge") rows ``rows`` of the kernel's tables, those whose
+    entry value is <= alpha_max (the others are EXTERIOR at every allowed alpha; a simplex
+    with a sentinel vertex has an entry value far above it): (rows, vertices, attached, low,
+    mu) of those, the kernel's arrays popped from ``t`` (freed as used)."""
+    att = t.pop(f"{kind}_attached")[rows]
+    mu = t.pop(f"{kind}_mu")[rows]
+    low = np.where(att, mu, t.pop(f"{kind}_rho")[rows])
     keep = np.flatnonzero(low <= amax)
-    v = t.pop(f"{kind}_vertices")[keep]
-    return keep, v, att[keep], low[keep], mu[keep]
+    rows = rows[keep]
+    return rows, t.pop(f"{kind}_vertices")[rows], att[keep], low[keep], mu[keep]
 
 
 def _top(t: dict[str, NDArray], kind: str, keep: NDArray[np.int64], amax: float
@@ -279,8 +282,10 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     n_cells, n_tet = int(len(tv)), int(len(own_t))
     owner = (tile_of if plain else tile_of[rep]).astype(np.int32 if g.n_tiles < 2**31
                                                         else np.int64)
+    # the kernel's volumes: the same bits as the whole cloud's (from the cell's vertices in
+    # input order, docs/scale.md), so the tiled volume differs only in the order of the sum
     _save(d, pts=allp, ids=uids, core=ucore, owner=owner, ct=ct, crho=trho[own_t],
-          cvol=_volumes(allp, ct))
+          cvol=t.pop("tetra_volume")[own_t])
     del own_t, ct, owner
     clock("cells")
 
@@ -288,15 +293,13 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     # alpha_max; their orientation is read here off their first cell and that cell's
     # opposite vertex (bit 0 of fflag), and bit 1 says whether that cell is the smaller of
     # the two (its radius is then the triangle's mu, else its Mu): at(alpha) needs no cells
-    fkeep, fv, fatt, flow, fmu = _entry_kept(t, "triangle", amax)
-    own = np.flatnonzero(core_pad[fv[:, 0]])
-    fkeep, fv, fatt, flow, fmu = fkeep[own], fv[own], fatt[own], flow[own], fmu[own]
+    fkeep, fv, fatt, flow, fmu = _entry_kept(
+        t, "triangle", amax, np.flatnonzero(core_pad[t["triangle_vertices"][:, 0]]))
     fMu = _top(t, "triangle", fkeep, amax)
     f0 = t.pop("triangle_tetra")[fkeep, 0]
-    fo0 = t.pop("triangle_opposite")[fkeep, 0]
-    into0 = faces_into(tv[f0].astype(np.int64), fv.astype(np.int64), fo0.astype(np.int64))
+    into0 = faces_into(tv[f0], fv, t.pop("triangle_opposite")[fkeep, 0])
     f0_low = trho[f0] == fmu  # the kernel's mu is the smaller of the two cells' radii
-    del tv, trho, f0, fo0, fkeep
+    del tv, trho, f0, fkeep
     fflag = into0.astype(np.uint8) | (f0_low.astype(np.uint8) << 1)
     _save(d, fv=fv.astype(small, copy=False), fflag=fflag, fmu=_cap(fmu, amax))
     _save_sparse(d, "flow", flow, ~fatt)
@@ -307,9 +310,10 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
 
     # edges with a core vertex (owned or not: the local components need every edge of the
     # complex at a core vertex) and entry value <= alpha_max
-    ekeep, ev, eatt, elow, emu = _entry_kept(t, "edge", amax)
-    sel = np.flatnonzero(core_pad[ev].any(axis=1))
-    ekeep, ev, eatt, elow, emu = ekeep[sel], ev[sel], eatt[sel], elow[sel], emu[sel]
+    e = t["edge_vertices"]
+    ekeep, ev, eatt, elow, emu = _entry_kept(
+        t, "edge", amax, np.flatnonzero(core_pad[e[:, 0]] | core_pad[e[:, 1]]))
+    del e
     eMu = _top(t, "edge", ekeep, amax)
     n_edge_owned = int(np.count_nonzero(core_pad[ev[:, 0]]))
     _save(d, ev=ev.astype(small, copy=False), emu=_cap(emu, amax))
@@ -350,12 +354,6 @@ def _cap(x: NDArray[np.float64], alpha_max: float) -> NDArray[np.float64]:
 
 
 # ---------------------------------------------------------------------------------- one alpha
-def _volumes(p: NDArray[np.float64], cells: NDArray[np.int64]) -> NDArray[np.float64]:
-    a = p[cells[:, 0]]
-    u, v, w = (p[cells[:, j]] - a for j in (1, 2, 3))
-    return np.abs(np.einsum("ij,ij->i", np.cross(u, v), w)) / 6.0
-
-
 def shape_dir(workdir: str | Path, tag: str, k: int) -> Path:
     return Path(workdir) / f"at-{tag}" / f"{k:06d}"
 
