@@ -28,7 +28,8 @@ def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), ord
     timings : bool, keyword-only
         Add a ``"timings"`` dict (seconds per phase, exact-predicate fallbacks, and
         ``arena_mib``: MiB of the sequential insertion's blocks taken from memory faulted in
-        ahead of it, 0 without threaded tables).
+        ahead of it, 0 without threaded tables or kept pages; ``arena_kept``: whether that
+        memory was the range kept by ``keep_pages``).
     wide : bool, keyword-only
         int64 index columns even where int32 would do (the tests compare both).
 
@@ -60,6 +61,35 @@ def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), ord
     ------
     ValueError
         Fewer than 4 points, non-finite coordinates, duplicates, or all points coplanar.
+    """
+
+def keep_pages(on: bool) -> bool:
+    """
+    Keep the memory of one call's triangulation and tables for the next call.
+
+    Off by default. When on, a ``spectrum`` call takes its insertion's memory and then its large
+    table buffers from one range that stays mapped, faulted in, after the call, for the next
+    call (the sequential insertion then always uses it, with or without threaded tables). A
+    process that computes one spectrum after another (a worker of
+    ``alphashape3d_plugins.tiled``, one tile after the other) then neither faults in nor zeroes
+    fresh pages each time. The range is lent to one call at a time and is free again when that
+    call's arrays are all freed; a call that finds it held uses fresh memory as when off.
+
+    Parameters
+    ----------
+    on : bool
+        Keep (True) or not (False: the range is unmapped once no call and no array holds it).
+
+    Returns
+    -------
+    bool
+        The previous setting.
+
+    Notes
+    -----
+    The kept range stays in the process's resident set between calls: about the largest call's
+    peak (1.3 kB per point of int32 tables, 2.2 kB with int64), reserved up to 3 kB per point as
+    address space (``MAP_NORESERVE``).
     """
 
 @overload

@@ -384,6 +384,47 @@ def test_threaded_tables_are_the_sequential_ones(kind: str) -> None:
             np.testing.assert_array_equal(auto[key], value, err_msg=key)
 
 
+@pytest.mark.parametrize("parallel", [False, None])
+def test_kept_pages_are_reused_and_give_the_same_tables(parallel) -> None:
+    """keep_pages: the next call reuses the kept range once the last call's arrays are
+    freed, not while they live (nor while another call holds it, nor after a failed call
+    has given it back); the tables are the same bits either way."""
+    rng = np.random.default_rng(8)
+    points = centred(rng.random((30000, 3)))
+    ref = _kernel.spectrum(points, parallel=parallel, timings=True)
+    assert not ref.pop("timings")["arena_kept"]
+
+    def call(pts: np.ndarray = points) -> tuple[dict, bool]:
+        t = _kernel.spectrum(pts, parallel=parallel, timings=True)
+        kept = t.pop("timings")["arena_kept"]
+        for key, value in ref.items():
+            np.testing.assert_array_equal(t[key], value, err_msg=key)
+        return t, kept
+
+    assert _kernel.keep_pages(True) is False
+    try:
+        held, kept = call()
+        assert kept  # a new range, lent to this call
+        assert not call()[1]  # its arrays are alive: fresh memory
+        del held
+        assert call()[1] and call()[1]  # free again: reused, call after call
+        flat = np.ascontiguousarray(np.c_[points[:, :2], np.zeros(len(points))])
+        with pytest.raises(ValueError, match="coplanar"):
+            _kernel.spectrum(flat, parallel=parallel)
+        assert call()[1]  # the failed call gave it back
+        results: list[bool] = []
+        threads = [threading.Thread(target=lambda: results.append(call()[1]))
+                   for _ in range(3)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        assert len(results) == 3  # (each thread compared its tables with ref)
+    finally:
+        assert _kernel.keep_pages(False) is True
+    assert not call()[1]
+
+
 def test_bad_input() -> None:
     rng = np.random.default_rng(3)
     good = centred(rng.random((50, 3)))

@@ -24,6 +24,13 @@
 // buffer is a range of whole pages; it is recorded in `mapped_ranges()`, and big_free unmaps
 // it, from any thread (numpy frees the tables whenever it drops them).
 //
+// Kept pages (`keep_pages`, off by default): a process that computes one spectrum after
+// another (a worker of alphashape3d_plugins.tiled, one tile after the other) can keep that
+// range, faulted in, from one call to the next, instead of unmapping it and faulting in and
+// zeroing fresh pages every time (about 13% of a sequential call's time, all of it in the
+// OS).  The next call's insertion and tables then reuse it; the range is lent to one call at a
+// time, and is free again once that call's table buffers are all freed.
+//
 // This header must come before any CGAL header (it defines CGAL_ALLOCATOR).
 //
 // SPDX-License-Identifier: GPL-3.0-or-later
@@ -72,6 +79,87 @@ inline std::size_t round_to_pages(std::size_t bytes) {
   return (bytes + page - 1) / page * page;
 }
 
+// The kept range (keep_pages): at most one, lent to one call at a time.
+struct KeptRange {
+  std::mutex mutex;
+  bool enabled = false;
+  char* base = nullptr;          // the range (null: none)
+  std::size_t bytes = 0;
+  bool lent = false;             // a call's arena or recycled pages hold it
+  std::int64_t alive = 0;        // its pieces still alive as table buffers
+};
+inline KeptRange& kept_range() {
+  static KeptRange kept;
+  return kept;
+}
+
+// (Lock held.) Unmap the kept range if nothing holds it and keeping is off.
+inline void drop_kept_if_unused(KeptRange& k) {
+#if AS3D_HAVE_MMAP
+  if (k.base != nullptr && !k.enabled && !k.lent && k.alive == 0) {
+    munmap(k.base, k.bytes);
+    k.base = nullptr;
+    k.bytes = 0;
+  }
+#else
+  (void)k;
+#endif
+}
+
+// The kept range for a call that needs `bytes` (reserved: MAP_NORESERVE), or (nullptr, 0)
+// when keeping is off or the range is held (another call, or its table buffers are alive).
+// A free range smaller than `bytes` is replaced by a new one of `bytes`.
+inline std::pair<char*, std::size_t> borrow_kept(std::size_t bytes) {
+#if AS3D_HAVE_MMAP
+  KeptRange& k = kept_range();
+  std::lock_guard<std::mutex> lock(k.mutex);
+  if (!k.enabled || k.lent || k.alive > 0) return {nullptr, 0};
+  bytes = round_to_pages(bytes);
+  if (k.base != nullptr && k.bytes < bytes) {
+    munmap(k.base, k.bytes);
+    k.base = nullptr;
+    k.bytes = 0;
+  }
+  if (k.base == nullptr) {
+    void* m = mmap(nullptr, bytes, PROT_READ | PROT_WRITE,
+                   MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (m == MAP_FAILED) return {nullptr, 0};
+    k.base = static_cast<char*>(m);
+    k.bytes = bytes;
+  }
+  k.lent = true;
+  return {k.base, k.bytes};
+#else
+  (void)bytes;
+  return {nullptr, 0};
+#endif
+}
+
+// The call is done with the kept range; `pieces` of it live on as table buffers.
+inline void return_kept(std::int64_t pieces) noexcept {
+  KeptRange& k = kept_range();
+  std::lock_guard<std::mutex> lock(k.mutex);
+  k.lent = false;
+  k.alive += pieces;
+  drop_kept_if_unused(k);
+}
+
+// Whether keeping is on; turning it off unmaps the kept range once nothing holds it.
+inline bool keep_pages_on() {
+  KeptRange& k = kept_range();
+  std::lock_guard<std::mutex> lock(k.mutex);
+  return k.enabled;
+}
+
+inline bool set_keep_pages(bool on) {
+  KeptRange& k = kept_range();
+  std::lock_guard<std::mutex> lock(k.mutex);
+  const bool was = k.enabled;
+  k.enabled = on;
+  drop_kept_if_unused(k);
+  return was;
+}
+
 class PrefaultArena {
  public:
   // `max_bytes` of address space are reserved (MAP_NORESERVE: nothing is committed until the
@@ -79,6 +167,13 @@ class PrefaultArena {
   // bytes faulted in beyond the front (more would only raise the peak of small inputs).
   PrefaultArena(std::size_t max_bytes, std::size_t ahead) : ahead_(ahead) {
 #if AS3D_HAVE_MMAP
+    if (std::pair<char*, std::size_t> kept = borrow_kept(max_bytes); kept.first != nullptr) {
+      base_ = kept.first;  // kept pages (already faulted in, up to the last call's use)
+      mapped_ = kept.second;
+      kept_ = true;
+      helper_ = std::thread([this]() { prefault(); });
+      return;
+    }
     const std::size_t size = round_to_pages(max_bytes);
     void* m = mmap(nullptr, size, PROT_READ | PROT_WRITE,
                    MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
@@ -95,18 +190,20 @@ class PrefaultArena {
   ~PrefaultArena() {
     stop();
 #if AS3D_HAVE_MMAP
-    if (base_ != nullptr) munmap(base_, mapped_);
+    if (base_ != nullptr && !kept_) munmap(base_, mapped_);
 #endif
+    if (base_ != nullptr && kept_) return_kept(0);
   }
 
   // The helper stops (the insertion is over) and the reservation beyond the used front is
-  // unmapped (the pages faulted in ahead and never used, and the untouched rest).
+  // unmapped (the pages faulted in ahead and never used, and the untouched rest), unless it
+  // is the kept range (all of it goes on to the table buffers).
   void stop() {
     stop_.store(true, std::memory_order_release);
     if (helper_.joinable()) helper_.join();
 #if AS3D_HAVE_MMAP
     const std::size_t keep = round_to_pages(offset_);
-    if (base_ != nullptr && keep < mapped_) {
+    if (base_ != nullptr && !kept_ && keep < mapped_) {
       munmap(base_ + keep, mapped_ - keep);
       mapped_ = keep;
       ready_.store(std::min(ready_.load(std::memory_order_acquire), keep),
@@ -134,9 +231,10 @@ class PrefaultArena {
   }
 
   std::size_t bytes_used() const { return offset_; }
+  bool kept() const { return kept_; }
 
-  // The used front, whole pages (for RecycledPages, once nothing cut from it is alive: the
-  // triangulation is destroyed); the arena forgets it.
+  // The used front, whole pages (all of the kept range), for RecycledPages once nothing cut
+  // from it is alive (the triangulation is destroyed); the arena forgets it.
   std::pair<char*, std::size_t> take_used() {
     stop();
     std::pair<char*, std::size_t> out(base_, base_ != nullptr ? mapped_ : 0);
@@ -174,33 +272,43 @@ class PrefaultArena {
   std::atomic<std::size_t> offset_out_{0}; // offset_, for the helper
   std::atomic<bool> stop_{false};
   std::size_t offset_ = 0;                 // bytes handed out (the owning thread only)
+  bool kept_ = false;                      // base_ is the kept range (never unmapped here)
   std::thread helper_;
 };
 
-// Ranges of whole pages handed out by RecycledPages and not yet freed: start -> bytes.
+// Ranges of whole pages handed out by RecycledPages and not yet freed: start -> (bytes,
+// whether it is a piece of the kept range, never unmapped on its own).
 struct MappedRanges {
   std::mutex mutex;
-  std::unordered_map<const void*, std::size_t> bytes;
+  std::unordered_map<const void*, std::pair<std::size_t, bool>> bytes;
 };
 inline MappedRanges& mapped_ranges() {
   static MappedRanges ranges;
   return ranges;
 }
 
-// If p was handed out by RecycledPages: unmap it and return true.
+// If p was handed out by RecycledPages: unmap it (a piece of the kept range: count it freed)
+// and return true.
 inline bool release_mapped(void* p) noexcept {
 #if AS3D_HAVE_MMAP
   MappedRanges& r = mapped_ranges();
-  std::size_t bytes = 0;
+  std::pair<std::size_t, bool> range;
   {
     std::lock_guard<std::mutex> lock(r.mutex);
     if (r.bytes.empty()) return false;
     auto it = r.bytes.find(p);
     if (it == r.bytes.end()) return false;
-    bytes = it->second;
+    range = it->second;
     r.bytes.erase(it);
   }
-  munmap(p, bytes);
+  if (!range.second) {
+    munmap(p, range.first);
+    return true;
+  }
+  KeptRange& k = kept_range();
+  std::lock_guard<std::mutex> lock(k.mutex);
+  --k.alive;
+  drop_kept_if_unused(k);
   return true;
 #else
   (void)p;
@@ -208,8 +316,8 @@ inline bool release_mapped(void* p) noexcept {
 #endif
 }
 
-// If p was handed out by RecycledPages: keep its first `bytes` (whole pages), unmap the rest,
-// and return true.
+// If p was handed out by RecycledPages: keep its first `bytes` (whole pages), unmap the rest
+// (not in the kept range: its tail stays with the piece), and return true.
 inline bool shrink_mapped(void* p, std::size_t bytes) noexcept {
 #if AS3D_HAVE_MMAP
   const std::size_t keep = std::max<std::size_t>(page_size(), round_to_pages(bytes));
@@ -218,9 +326,9 @@ inline bool shrink_mapped(void* p, std::size_t bytes) noexcept {
   if (r.bytes.empty()) return false;
   auto it = r.bytes.find(p);
   if (it == r.bytes.end()) return false;
-  if (keep < it->second) {
-    munmap(static_cast<char*>(p) + keep, it->second - keep);
-    it->second = keep;
+  if (keep < it->second.first && !it->second.second) {
+    munmap(static_cast<char*>(p) + keep, it->second.first - keep);
+    it->second.first = keep;
   }
   return true;
 #else
@@ -231,18 +339,25 @@ inline bool shrink_mapped(void* p, std::size_t bytes) noexcept {
 }
 
 // Pages already faulted in (the triangulation's, once it is destroyed), cut from the front
-// into ranges of whole pages for large buffers; what is not handed out is unmapped at the end.
+// into ranges of whole pages for large buffers; what is not handed out is unmapped at the end
+// (the kept range: given back whole, see return_kept).
 class RecycledPages {
  public:
   static constexpr std::size_t kMinBytes = std::size_t(1) << 20;  // smaller: malloc
 
   RecycledPages() = default;
-  // [range.first, range.first + range.second): whole pages, faulted in, owned from now on.
-  explicit RecycledPages(std::pair<char*, std::size_t> range)
-      : next_(range.first), end_(range.first != nullptr ? range.first + range.second : nullptr) {}
+  // [range.first, range.first + range.second): whole pages, faulted in, owned from now on
+  // (`kept`: the kept range, lent to this call).
+  RecycledPages(std::pair<char*, std::size_t> range, bool kept)
+      : next_(range.first), end_(range.first != nullptr ? range.first + range.second : nullptr),
+        kept_(kept && range.first != nullptr) {}
   RecycledPages(const RecycledPages&) = delete;
   RecycledPages& operator=(const RecycledPages&) = delete;
   ~RecycledPages() {
+    if (kept_) {
+      return_kept(pieces_);
+      return;
+    }
 #if AS3D_HAVE_MMAP
     if (end_ > next_) munmap(next_, std::size_t(end_ - next_));
 #endif
@@ -254,16 +369,19 @@ class RecycledPages {
     const std::size_t need = round_to_pages(bytes);
     if (std::size_t(end_ - next_) < need) return nullptr;
     char* p = next_;
-    next_ += need;
     MappedRanges& r = mapped_ranges();
     std::lock_guard<std::mutex> lock(r.mutex);
-    r.bytes.emplace(p, need);
+    r.bytes.emplace(p, std::make_pair(need, kept_));
+    next_ += need;
+    pieces_ += kept_ ? 1 : 0;
     return p;
   }
 
  private:
   char* next_ = nullptr;  // [next_, end_): not handed out
   char* end_ = nullptr;
+  bool kept_ = false;
+  std::int64_t pieces_ = 0;  // pieces of the kept range handed out
 };
 
 // The calling thread's current arena or recycled pages (null: none), and the scope that sets

@@ -117,6 +117,9 @@ constexpr std::size_t kArenaBytesPerPoint = 1024;
 // The helper stays this many bytes per point ahead of the insertion (2..64 MiB; the insertion
 // takes ~120 MiB/s, the helper faults in pages ~10x faster).
 constexpr std::size_t kArenaAheadPerPoint = 64;
+// The kept range's reservation (keep_pages): the tables of uniform points take about 1,330
+// bytes per point with int32 indices and 2,200 with int64; what does not fit comes from malloc.
+constexpr std::size_t kKeptBytesPerPoint = 3072;
 // Chunks of the cells' counting sort: one per thread, at most 8 (each holds n counts, 8 bytes
 // per point per chunk while the triangulation lives: below the peak of the table passes).
 inline std::int64_t sort_chunks() {
@@ -144,6 +147,7 @@ struct Stats {
   PhaseTimer timer(Phase p) { return times.timer(p); }
   bool parallel_triangulation = false, parallel_tables = false;
   double arena_mib = 0;  // MiB of the insertion's blocks from arena.hpp
+  bool arena_kept = false;  // the arena was the kept range (keep_pages)
   // Wall seconds of the table passes' single-threaded steps (renumbering, the counting sort
   // of the cells, the face-id prefix sum, the vertex reductions): Amdahl's serial part.
   double serial_tables = 0;
@@ -950,10 +954,13 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide,
   // The sequential insertion beside threaded tables gets memory faulted in ahead of it by a
   // helper thread (arena.hpp; the other core is idle during the insertion); once the
   // triangulation is destroyed, the same pages go to the table passes' large buffers.
+  // With kept pages (keep_pages, arena.hpp) the sequential insertion always takes its memory
+  // from the kept range, reserved large enough for the tables that follow it.
   std::unique_ptr<PrefaultArena> arena;
-  if (!how.triangulation && how.tables)
+  const bool keep = keep_pages_on();
+  if (!how.triangulation && (how.tables || keep))
     arena = std::make_unique<PrefaultArena>(
-        kArenaBytesPerPoint * std::size_t(n),
+        (keep ? kKeptBytesPerPoint : kArenaBytesPerPoint) * std::size_t(n),
         std::clamp<std::size_t>(kArenaAheadPerPoint * std::size_t(n), 2 << 20, 64 << 20));
   auto fill = [&](std::int64_t T, std::int64_t, const auto& cells) {
     if (wide || needs_wide(n, T, st.F, st.E))
@@ -968,7 +975,9 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide,
 #endif
     triangulate<SeqDT>(P, n, st, w, how.tables, arena.get(), checkpoint, fill);
   release_free_memory(how.triangulation);
-  RecycledPages pages(arena ? arena->take_used() : std::pair<char*, std::size_t>());
+  st.arena_kept = arena && arena->kept();
+  RecycledPages pages(arena ? arena->take_used() : std::pair<char*, std::size_t>(),
+                      st.arena_kept);
   arena.reset();
   PagesScope pages_scope(&pages);
   checkpoint();
