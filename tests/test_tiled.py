@@ -147,6 +147,24 @@ def test_grid_has_the_known_cells(client):
         assert s.euler_characteristic == 1
 
 
+@pytest.mark.parametrize("name", ["random", "duplicates", "grid"])
+def test_volume_asked_first_reads_only_the_cells(client, name):
+    """A volume asked before anything else comes from the light per-tile pass; it is the
+    summaries' volume bit for bit, and the whole cloud's to rounding."""
+    make, alpha_max, alphas = CLOUDS[name]
+    pts = make()
+    spec = AlphaSpectrum(pts, backend="cgal")
+    with TiledAlphaSpectrum(pts, alpha_max, tiles=(3, 2, 2), client=client) as ts:
+        for a in alphas:
+            light = ts.at(a)
+            v = light.volume
+            assert "_summaries" not in light.__dict__  # the shape pass did not run
+            full = ts.at(a)
+            assert full.area == light.area  # (this one runs the shape pass first)
+            assert full.volume == v
+            assert v == pytest.approx(spec.at(a).volume, rel=1e-12, abs=1e-300)
+
+
 _HYP_CLOUD = random_cloud(1500, seed=11)
 _HYP_SPEC = None
 

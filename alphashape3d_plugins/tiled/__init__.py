@@ -129,9 +129,15 @@ class _Run:
         return float(min(limits)) if limits else None
 
     def map(self, label: str, fn: Callable[..., Any], tiles: list[int], *args: Any,
-            per_tile: dict[int, tuple[Any, ...]] | None = None) -> dict[int, Any]:
+            per_tile: dict[int, tuple[Any, ...]] | None = None,
+            heaviest_first: NDArray[np.int64] | None = None) -> dict[int, Any]:
+        """``fn(args[0], k, *args[1:], *per_tile[k])`` for every k of ``tiles``: {k: result}.
+        ``heaviest_first`` (a weight per k, e.g. its points): submit the heaviest first, so
+        that the last tasks, when workers fall idle, are the shortest."""
         distributed = _require_distributed()
         run = next(self._ids)
+        if heaviest_first is not None:
+            tiles = sorted(tiles, key=lambda k: (-int(heaviest_first[k]), k))
         items = [(k, (*args[:1], k, *args[1:], *(per_tile[k] if per_tile else ())))
                  for k in tiles]
         # one tile per task (a tile is seconds of work: the task overhead, milliseconds, is
@@ -305,7 +311,8 @@ class TiledAlphaSpectrum:
         gd = self.grid.to_dict()
         tiles_all = list(range(self.grid.n_tiles))
         self.tile_summaries = self._run.map("build", worker.build_tile, tiles_all,
-                                            str(self.workdir), gd, self.alpha_max)
+                                            str(self.workdir), gd, self.alpha_max,
+                                            heaviest_first=self.tile_points)
 
     def _lay_grid(self, lo: NDArray[np.float64], hi: NDArray[np.float64],
                   tiles: tuple[int, int, int] | None, tile_points: int | None) -> None:
@@ -457,7 +464,7 @@ class TiledAlphaShape:
     def _summaries(self) -> dict[int, dict[str, Any]]:
         sp = self.spectrum
         return sp._run.map("shape", worker.shape_tile, self._tiles, str(sp.workdir),
-                           self.alpha, self._tag)
+                           self.alpha, self._tag, heaviest_first=sp.tile_points)
 
     @cached_property
     def _simplex_tables(self) -> bool:
@@ -481,13 +488,21 @@ class TiledAlphaShape:
     # ------------------------------------------------------------------ sums
     @cached_property
     def volume(self) -> float:
-        """Volume of the union of the shape's tetrahedra (sum over tiles)."""
-        return float(sum(s["volume"] for s in self._summaries.values()))
+        """Volume of the union of the shape's tetrahedra (sum over tiles). Asked first, it
+        reads only the tiles' cell radii and volumes (one light pass, as
+        ``AlphaShape.volume`` classifies only the tetrahedra); the same value either way."""
+        if "_summaries" in self.__dict__:
+            per = {k: s["volume"] for k, s in self._summaries.items()}
+        else:
+            sp = self.spectrum
+            per = sp._run.map("volume", worker.volume_tile, self._tiles, str(sp.workdir),
+                              self.alpha, heaviest_first=sp.tile_points)
+        return float(sum(per[k] for k in self._tiles))
 
     @cached_property
     def area(self) -> float:
         """Area of the boundary (the regular triangles; sum over tiles)."""
-        return float(sum(s["area"] for s in self._summaries.values()))
+        return float(sum(self._summaries[k]["area"] for k in self._tiles))
 
     @cached_property
     def euler_characteristic(self) -> int:

@@ -50,8 +50,8 @@ from ..tables import (
 from ..util.arrays import bounds
 from .partition import TileGrid, part_dir, tile_parts
 
-__all__ = ["build_tile", "shape_tile", "simplices_tile", "lookup_roots", "contains_tile",
-           "empty_twins_tile", "ply_tile"]
+__all__ = ["build_tile", "shape_tile", "volume_tile", "simplices_tile", "lookup_roots",
+           "contains_tile", "empty_twins_tile", "ply_tile"]
 
 _INF = np.inf
 
@@ -72,11 +72,15 @@ def _load(d: Path, *names: str, mmap: bool = False) -> list[NDArray]:
 
 
 def _kernel() -> Any:
+    """The compiled kernel, with its pages kept from one call to the next in this process
+    (``keep_pages``): a worker triangulates one tile after the other, and each call would
+    otherwise fault in and zero its memory afresh (docs/scale.md)."""
     kernel = load_kernel()
     if kernel is None:
         raise ValueError("the tiled spectrum needs the compiled CGAL kernel, which is not "
                          "built: install libcgal-dev libgmp-dev libmpfr-dev libboost-dev and "
                          "reinstall the package")
+    kernel.keep_pages(True)
     return kernel
 
 
@@ -358,6 +362,21 @@ def shape_dir(workdir: str | Path, tag: str, k: int) -> Path:
     return Path(workdir) / f"at-{tag}" / f"{k:06d}"
 
 
+def _interior(crho: NDArray[np.float64], alpha: float) -> NDArray[np.bool_]:
+    """Which owned cells are in the shape at ``alpha`` (their volumes summed in this order by
+    :func:`shape_tile` and :func:`volume_tile` alike)."""
+    return classify_tetrahedra(crho, alpha) == INTERIOR
+
+
+def volume_tile(workdir: str, k: int, alpha: float) -> float:
+    """The volume of tile ``k``'s owned tetrahedra in the shape at ``alpha``: the
+    ``"volume"`` of :func:`shape_tile`'s summary (the same sum, bit for bit), from the two
+    cell columns alone, for a volume asked before anything else of the shape."""
+    _maybe_fail(Path(workdir), k)
+    crho, cvol = _load(tile_dir(workdir, k), "crho", "cvol")
+    return float(cvol[_interior(crho, alpha)].sum())
+
+
 def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     """Classify tile ``k``'s owned simplices at ``alpha``; store which stored triangles are
     the regular faces and how each turns, and the local components (the simplex lists:
@@ -375,7 +394,7 @@ def shape_tile(workdir: str, k: int, alpha: float, tag: str) -> dict[str, Any]:
     pts, = _load(d, "pts", mmap=True)  # read only at the regular faces' vertices
     m = len(ids)
     # tetrahedra: the owned cells up to alpha_max (volumes computed by the build)
-    inside = classify_tetrahedra(crho, alpha) == INTERIOR
+    inside = _interior(crho, alpha)
     vol = cvol[inside]
     # triangles: every stored one is owned (lowest vertex in the core, entry <= alpha_max)
     fstate = classify_faces(np.isinf(fMu), fatt, flow, fmu, fMu, alpha)
