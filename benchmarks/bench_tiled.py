@@ -1,11 +1,12 @@
 """Benchmark of the tiled spectrum (issue 15); ratios measured in one run.
 
-    python benchmarks/bench_tiled.py [--n 1000000 10000000] [--n-mono 1000000] [--workers 2]
-                                     [--memory-limit 2GB] [--tile-points P] [--baseline DIR]
-                                     [--json out.json]
+    python benchmarks/bench_tiled.py [--n 1000000 10000000] [--n-mono 1000000]
+                                     [--mono-repeat 3] [--workers 2] [--memory-limit 2GB]
+                                     [--tile-points P] [--baseline DIR] [--json out.json]
 
 1. Monolithic ``AlphaSpectrum(backend="cgal").at(alpha).volume`` on ``--n-mono`` uniform
-   points: time, points/s (its TBB table passes use both cores).
+   points: the best of ``--mono-repeat`` runs, points/s (its TBB table passes use both
+   cores).
 2. For every ``--n``: ``AlphaSpectrum`` refused by the memory check (or not), when n > n-mono;
    then ``TiledAlphaSpectrum(...).at(alpha).volume`` on a fresh LocalCluster of ``--workers``
    single-threaded workers with ``--memory-limit`` each (started before the clock): wall time
@@ -73,19 +74,23 @@ def spacing_alpha(n: int) -> float:
     return 3.0 * n ** (-1 / 3)
 
 
-def mono(n: int, seed: int) -> dict[str, Any]:
+def mono(n: int, seed: int, repeat: int = 1) -> dict[str, Any]:
+    """The best of ``repeat`` runs (the strictest reference for the tiled ratio)."""
     pts = uniform(n, seed)
     alpha = spacing_alpha(n)
     l0 = load()
-    t0 = time.perf_counter()
-    spec = AlphaSpectrum(pts, backend="cgal")
-    vol = spec.at(alpha).volume
-    dt = time.perf_counter() - t0
-    out = {"n": n, "alpha": alpha, "seconds": dt, "points_per_s": n / dt, "volume": vol,
-           "peak_rss_mb": _rss_peak_mb(), "load": [l0, load()]}
-    del spec
-    gc.collect()
-    return out
+    times = []
+    for _ in range(max(1, repeat)):
+        t0 = time.perf_counter()
+        spec = AlphaSpectrum(pts, backend="cgal")
+        vol = spec.at(alpha).volume
+        times.append(time.perf_counter() - t0)
+        del spec
+        gc.collect()
+    dt = min(times)
+    return {"n": n, "alpha": alpha, "seconds": dt, "all_seconds": times,
+            "points_per_s": n / dt, "volume": vol, "peak_rss_mb": _rss_peak_mb(),
+            "load": [l0, load()]}
 
 
 def refused(n: int, seed: int) -> str:
@@ -256,6 +261,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=float, nargs="+", default=[1e6, 1e7])
     ap.add_argument("--n-mono", type=float, default=1e6)
+    ap.add_argument("--mono-repeat", type=int, default=3,
+                    help="monolithic runs; the best is the reference")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--memory-limit", default="2GB")
     ap.add_argument("--tile-points", type=int, default=None)
@@ -280,8 +287,9 @@ def main() -> None:
         if a.json:
             Path(a.json).write_text(json.dumps(out, indent=2, default=float))
         return
-    m = out["mono"] = mono(int(a.n_mono), 0)
-    print(f"monolithic n={m['n']}: {m['seconds']:.1f} s, {m['points_per_s']:.0f} points/s, "
+    m = out["mono"] = mono(int(a.n_mono), 0, a.mono_repeat)
+    print(f"monolithic n={m['n']}: {m['seconds']:.2f} s (best of "
+          f"{', '.join(f'{x:.2f}' for x in m['all_seconds'])}), {m['points_per_s']:.0f} points/s, "
           f"peak {m['peak_rss_mb']:.0f} MB, load {m['load']}", flush=True)
     for n in (int(x) for x in a.n):
         run: dict[str, Any] = {"n": n}

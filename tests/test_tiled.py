@@ -399,6 +399,37 @@ def test_partition_by_the_workers_in_many_pieces(client, tmp_path, monkeypatch, 
             assert_same(ts.at(alpha), mono.at(alpha), decoded, np.random.default_rng(2))
 
 
+@pytest.mark.parametrize("shape, n", [((4, 5, 2), 3000), ((3, 1, 1), 500),
+                                      ((34, 33, 30), 400)])  # (the last: > 2**15 tiles)
+def test_bin_block_puts_each_point_in_every_grown_box_in_input_order(tmp_path, shape, n):
+    """Against the definition: tile (i, j, k) holds a point when, on every axis, its core
+    interval grown by the halo (closed) holds the coordinate; each tile's file lists those
+    points in input order, with their global indices."""
+    from alphashape3d_plugins.tiled.partition import TileGrid, bin_block, tile_parts
+
+    rng = np.random.default_rng(sum(shape))
+    pts = rng.random((n, 3))
+    pts[: n // 10] = np.round(pts[: n // 10] * 4) / 4  # on tile planes (and their halos)
+    planes = tuple(np.linspace(0.0, 1.0, c + 1) for c in shape)
+    grid = TileGrid(planes, 0.3 / max(shape))
+    first = 1000
+    counts = bin_block(pts, first, grid, tmp_path, 0)
+    member = [(p[:-1][None, :] - grid.halo <= pts[:, a, None])
+              & (pts[:, a, None] <= p[1:][None, :] + grid.halo) for a, p in enumerate(planes)]
+    holds = (member[0][:, :, None, None] & member[1][:, None, :, None]
+             & member[2][:, None, None, :]).reshape(n, -1)
+    for k in range(grid.n_tiles):
+        want = np.flatnonzero(holds[:, k])
+        parts = tile_parts(tmp_path, k)
+        assert counts.get(k, 0) == len(want)
+        if not len(want):
+            assert not parts
+            continue
+        (xyz, ids), = parts
+        np.testing.assert_array_equal(np.fromfile(ids, dtype="<i8"), want + first)
+        np.testing.assert_array_equal(np.fromfile(xyz, dtype="<f8").reshape(-1, 3), pts[want])
+
+
 def test_empty_tile_and_tile_of_few_points(client):
     """A dense blob in one corner, three points alone in another tile (with a singular edge
     and an isolated point), tiles in between empty."""

@@ -372,28 +372,39 @@ def bin_block(block: NDArray[np.float64], first: int, grid: TileGrid, workdir: P
     """Append the points of one block (global indices ``first``, ``first + 1``, ...) to the
     raw files of each tile whose halo box holds them; returns points per tile touched."""
     m = len(block)
+    out: dict[int, int] = {}
+    if not m:
+        return out
+    _, ny, nz = grid.shape
     ranges = [grid.halo_range(block[:, a], a) for a in range(3)]
-    spans = [int((hi - lo).max()) + 1 if m else 0 for lo, hi in ranges]
-    tids, rows = [], []
-    idx = np.arange(m, dtype=np.int64)
+    (lx, hx), (ly, hy), (lz, hz) = ranges
+    # every point's first tile; the other tiles only for the points whose grown boxes reach
+    # more than one along some axis (those near a tile plane)
+    tids = [(lx * ny + ly) * nz + lz]
+    rows = [np.arange(m, dtype=np.int64)]
+    near = np.flatnonzero((hx > lx) | (hy > ly) | (hz > lz))
+    sub = [(lo[near], hi[near]) for lo, hi in ranges]
+    spans = [int((hi - lo).max()) + 1 if len(near) else 0 for lo, hi in sub]
     for dx in range(spans[0]):
         for dy in range(spans[1]):
             for dz in range(spans[2]):
-                i = ranges[0][0] + dx
-                j = ranges[1][0] + dy
-                k = ranges[2][0] + dz
-                ok = (i <= ranges[0][1]) & (j <= ranges[1][1]) & (k <= ranges[2][1])
-                tids.append(grid.tile_id(np.stack([i[ok], j[ok], k[ok]], axis=-1)))
-                rows.append(idx[ok])
-    out: dict[int, int] = {}
-    if not tids:
-        return out
+                if dx == dy == dz == 0:
+                    continue
+                i, j, k = sub[0][0] + dx, sub[1][0] + dy, sub[2][0] + dz
+                ok = np.flatnonzero((i <= sub[0][1]) & (j <= sub[1][1]) & (k <= sub[2][1]))
+                tids.append((i[ok] * ny + j[ok]) * nz + k[ok])
+                rows.append(near[ok])
     tid = np.concatenate(tids)
     row = np.concatenate(rows)
-    order = np.lexsort((row, tid))  # by tile, then input order
-    tid, row = tid[order], row[order]
-    if not len(tid):
-        return out
+    # by tile, then input order: a stable sort by tile (radix on 16-bit ids) leaves each
+    # tile's rows in a few ascending runs, which a stable sort of (tile, row) merges
+    if grid.n_tiles <= np.iinfo(np.int16).max:
+        by_tile = np.argsort(tid.astype(np.int16), kind="stable")
+        key = tid[by_tile] * m + row[by_tile]
+    else:
+        key = tid * m + row
+    key.sort(kind="stable")
+    tid, row = np.divmod(key, m)
     cuts = np.flatnonzero(np.r_[True, tid[1:] != tid[:-1]])
     ends = np.r_[cuts[1:], len(tid)]
     for s, e in zip(cuts, ends, strict=True):
