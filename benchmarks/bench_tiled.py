@@ -51,7 +51,23 @@ def _root() -> Path:
     return ROOT
 
 
-sys.path.insert(0, str(_root()))
+def _use_root(root: str, own: str) -> str:
+    """Import the package from ``root``: first on the path, and, for another checkout than
+    ``own`` (``--baseline``), without an editable install's finder, which would import the
+    installed tree whatever the path says. Run in this process and in every Dask worker
+    (whose command line has no ``--root``); returns where the package will come from."""
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    if Path(root) != Path(own):
+        sys.meta_path[:] = [f for f in sys.meta_path
+                            if not type(f).__module__.startswith("_editable")]
+    import importlib.util
+
+    spec = importlib.util.find_spec("alphashape3d_plugins")
+    return str(spec.origin) if spec is not None else "?"
+
+
+_use_root(str(_root()), str(ROOT))
 
 from alphashape3d_plugins import AlphaSpectrum  # noqa: E402
 
@@ -119,7 +135,9 @@ def tiled(n: int, seed: int, workers: int, memory_limit: str,
     cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1,
                                        memory_limit=memory_limit, dashboard_address=":0")
     client = distributed.Client(cluster)
-    client.run(lambda: sys.path.insert(0, str(_root())))
+    where = set(client.run(_use_root, str(_root()), str(ROOT)).values())
+    if where != {str(_root() / "alphashape3d_plugins" / "__init__.py")}:
+        raise RuntimeError(f"the workers would import the package from {where}, not {_root()}")
     work = Path(tempfile.mkdtemp(prefix="bench-tiled-"))
     try:
         l0 = load()
