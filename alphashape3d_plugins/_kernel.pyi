@@ -8,7 +8,7 @@ import numpy
 from numpy.typing import NDArray
 
 
-def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], *, parallel: bool | None = None, timings: bool = False, wide: bool = False) -> dict:
+def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], *, parallel: bool | None = None, timings: bool = False, wide: bool = False, core: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)] | None = None) -> dict:
     """
     Delaunay tables and alpha intervals of the points.
 
@@ -32,6 +32,12 @@ def spectrum(points: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), ord
         memory was the range kept by ``keep_pages``).
     wide : bool, keyword-only
         int64 index columns even where int32 would do (the tests compare both).
+    core : ndarray of bool, shape (n,), C-contiguous, optional, keyword-only
+        Compute only the simplices with a vertex in ``core`` (a tile's core, for
+        ``alphashape3d_plugins.tiled``): their rows are the same bits as without it. Every other
+        row is still there (vertices, ``triangle_tetra``, ``triangle_opposite``, ``*_on_hull``,
+        ``tetra_neighbors`` as without it), with ``rho``, ``mu``, ``Mu`` = inf, ``attached``
+        False and ``tetra_volume`` 0; the vertices outside ``core`` get ``mu`` = ``Mu`` = inf.
 
     Returns
     -------

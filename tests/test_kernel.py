@@ -425,6 +425,57 @@ def test_kept_pages_are_reused_and_give_the_same_tables(parallel) -> None:
     assert not call()[1]
 
 
+def _core_clouds() -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(12)
+    g = np.arange(14.0)
+    grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    sphere = rng.normal(size=(6000, 3))
+    return {"cube": centred(rng.random((30000, 3))), "grid": np.ascontiguousarray(grid),
+            "rotated grid": np.ascontiguousarray(grid @ q + 1e6),
+            "sphere": np.ascontiguousarray(sphere / np.linalg.norm(sphere, axis=1)[:, None])}
+
+
+@pytest.mark.parametrize("cloud", ["cube", "grid", "rotated grid", "sphere"])
+@pytest.mark.parametrize("parallel, wide", [(False, False), (None, True)])
+def test_core_computes_the_simplices_at_core_vertices_bit_for_bit(cloud, parallel, wide):
+    """spectrum(core=mask): every row with a vertex in the core is the row of the call
+    without it; the other rows keep their vertices, cells and hull flags, with placeholder
+    values; an all-True core is no core at all."""
+    points = _core_clouds()[cloud]
+    full = _kernel.spectrum(points, parallel=parallel, wide=wide)
+    x = points[:, 0]
+    masks = {"half space": x < np.quantile(x, 0.6),
+             "random": np.random.default_rng(1).random(len(points)) < 0.3,
+             "none": np.zeros(len(points), dtype=bool), "all": np.ones(len(points), dtype=bool)}
+    for name, core in masks.items():
+        got = _kernel.spectrum(points, parallel=parallel, wide=wide, core=core)
+        assert got.keys() == full.keys()
+        for kind, vkey in (("tetra", "tetra_vertices"), ("triangle", "triangle_vertices"),
+                           ("edge", "edge_vertices")):
+            np.testing.assert_array_equal(got[vkey], full[vkey], err_msg=f"{name} {vkey}")
+            at_core = core[full[vkey]].any(axis=1)
+            cols = [k for k in full if k.startswith(kind + "_") and k != vkey]
+            for col in cols:
+                a, b = got[col], full[col]
+                np.testing.assert_array_equal(a[at_core], b[at_core], err_msg=f"{name} {col}")
+                rest = a[~at_core]
+                if col.endswith(("_rho", "_mu", "_Mu")):
+                    assert np.isposinf(rest).all(), f"{name} {col}"
+                elif col.endswith("_attached"):
+                    assert not rest.any(), f"{name} {col}"
+                elif col == "tetra_volume":
+                    assert (rest == 0).all(), name
+                else:  # neighbours, cells, opposite vertices, hull flags: as without a core
+                    np.testing.assert_array_equal(rest, b[~at_core], err_msg=f"{name} {col}")
+        np.testing.assert_array_equal(got["vertex_on_hull"], full["vertex_on_hull"])
+        for col in ("vertex_mu", "vertex_Mu"):
+            np.testing.assert_array_equal(got[col][core], full[col][core], err_msg=name)
+            assert np.isposinf(got[col][~core]).all(), f"{name} {col}"
+    with pytest.raises(ValueError, match="one flag per point"):
+        _kernel.spectrum(points, core=np.ones(len(points) - 1, dtype=bool))
+
+
 def test_bad_input() -> None:
     rng = np.random.default_rng(3)
     good = centred(rng.random((50, 3)))

@@ -269,11 +269,13 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     ucore = core_in if plain else core_in[rep]
     m = len(upts)
     allp = np.ascontiguousarray(np.r_[upts, sentinels(upts, alpha_max)])
+    core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]  # sentinels are never in the core
     clock("prepare")
-    t = dict(_kernel().spectrum(allp, parallel=False))
+    # only the simplices with a core vertex are computed: every one kept below has one (the
+    # others' rows hold placeholders, never read)
+    t = dict(_kernel().spectrum(allp, parallel=False, core=core_pad))
     clock("kernel")
     small = np.int32 if len(allp) < 2**31 and len(t["tetra_vertices"]) < 2**31 else np.int64
-    core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]  # sentinels are never in the core
     amax = alpha_max
 
     # cells: the owned ones with radius <= alpha_max (vertices, radius, volume). All the

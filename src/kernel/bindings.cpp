@@ -101,10 +101,17 @@ void tables_to_dict(Tables<I>& out, nb::dict& d) {
   d["vertex_Mu"] = to_numpy(out.vert_Mu);
 }
 
-nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings, bool wide) {
+using CoreIn = nb::ndarray<const bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+
+nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings, bool wide,
+                  std::optional<CoreIn> core) {
   const std::int64_t n = std::int64_t(points.shape(0));
   if (n < 4)
     throw std::invalid_argument("points: expected at least 4 points, got " + std::to_string(n));
+  if (core && std::int64_t(core->shape(0)) != n)
+    throw std::invalid_argument("core: expected one flag per point (" + std::to_string(n) +
+                                "), got " + std::to_string(core->shape(0)));
+  const bool* C = core ? core->data() : nullptr;
   const double* P = points.data();
   const Parallelism par = choose_parallel(parallel, n);
   AnyTables tables;
@@ -112,7 +119,7 @@ nb::dict spectrum(PointsIn points, std::optional<bool> parallel, bool timings, b
   {
     nb::gil_scoped_release release;
     check_finite(P, std::size_t(n) * 3, "points");
-    compute(P, n, par, wide, tables, check_signals);
+    compute(P, n, par, wide, tables, check_signals, C);
   }
   const double t_total = now() - t0, c_total = cpu_now() - c0;
   nb::dict d;
@@ -318,7 +325,7 @@ NB_MODULE(_kernel, m) {
       "CGAL kernel of alphashape3d_plugins: the 3D Delaunay triangulation and the "
       "Edelsbrunner-Muecke alpha spectrum tables in one call.";
   m.def("spectrum", &spectrum, "points"_a, nb::kw_only(), "parallel"_a = nb::none(),
-        "timings"_a = false, "wide"_a = false,
+        "timings"_a = false, "wide"_a = false, "core"_a = nb::none(),
         R"doc(Delaunay tables and alpha intervals of the points.
 
 Parameters
@@ -341,6 +348,12 @@ timings : bool, keyword-only
     memory was the range kept by ``keep_pages``).
 wide : bool, keyword-only
     int64 index columns even where int32 would do (the tests compare both).
+core : ndarray of bool, shape (n,), C-contiguous, optional, keyword-only
+    Compute only the simplices with a vertex in ``core`` (a tile's core, for
+    ``alphashape3d_plugins.tiled``): their rows are the same bits as without it. Every other
+    row is still there (vertices, ``triangle_tetra``, ``triangle_opposite``, ``*_on_hull``,
+    ``tetra_neighbors`` as without it), with ``rho``, ``mu``, ``Mu`` = inf, ``attached``
+    False and ``tetra_volume`` 0; the vertices outside ``core`` get ``mu`` = ``Mu`` = inf.
 
 Returns
 -------

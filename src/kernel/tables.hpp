@@ -210,7 +210,23 @@ constexpr int kEdgeEnds[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}}
 struct Work {
   std::vector<std::int64_t> perm;  // rank -> input row
   std::vector<double> Pl;          // coordinates in rank order, (n, 3)
+  // rank -> whether the vertex is in the caller's core (empty: no core given, every simplex
+  // is computed).  With a core, only the simplices with a vertex in it are: the others'
+  // rows keep their vertices, cells and hull flags, with placeholder values (see `spectrum`).
+  std::vector<std::uint8_t> core;
+  const std::uint8_t* core_or_null() const { return core.empty() ? nullptr : core.data(); }
 };
+
+// The value of the intervals (and radii) of the simplices not computed (no vertex in the core).
+constexpr double kNotComputed = std::numeric_limits<double>::infinity();
+
+// Whether a simplex with these vertices (ranks) is computed: C is Work::core_or_null().
+inline bool wanted(const std::uint8_t* C, std::int64_t a, std::int64_t b) {
+  return C == nullptr || C[a] || C[b];
+}
+inline bool wanted(const std::uint8_t* C, std::int64_t a, std::int64_t b, std::int64_t c) {
+  return C == nullptr || C[a] || C[b] || C[c];
+}
 
 // w.Pl from the points and w.perm.
 inline void rank_coordinates(const double* P, std::int64_t n, Work& w) {
@@ -475,10 +491,16 @@ void tetra_radii(const Work& w, Tables<I>& out, bool par) {
   out.tet_vol = Buf<double>(std::size_t(out.T), 0);
   double* R = out.tet_rho.data();
   double* Vol = out.tet_vol.data();
+  const std::uint8_t* const C = w.core_or_null();
   for_range(out.T, par, [&](std::int64_t b, std::int64_t e) {
     RadiusStats st;
     for (std::int64_t t = b; t < e; ++t) {
       const I* v = V + 4 * t;
+      if (!wanted(C, v[0], v[1], v[2]) && !C[v[3]]) {  // no vertex in the core
+        R[t] = kNotComputed;
+        Vol[t] = 0.0;
+        continue;
+      }
       // The radius is computed from the vertices in a canonical order (ascending input row,
       // the last two swapped when that order is negatively oriented, so the formula's
       // determinant stays positive), not in CGAL's: the same cell then gets the same bits in
@@ -537,6 +559,7 @@ void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   const I* const N = out.tet_n.data();
   const I* const N0 = N;
   const double* const R0 = out.tet_rho.data();
+  const std::uint8_t* const C0 = w.core_or_null();
   const double serial0 = now();
   fi.own.resize(std::size_t(T));
   fi.rel.resize(std::size_t(T));
@@ -596,6 +619,7 @@ void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
     double *const TR = TR0, *const Tmu = Tmu0, *const TMu = TMu0;
     const double* const P = P0;
     const std::int64_t* const perm = perm0;
+    const std::uint8_t* const C = C0;
     const I* const V = V0;
     const I* const N = N0;
     const double* const R = R0;
@@ -628,6 +652,14 @@ void triangles(const Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
         TT[2 * k] = I(t);
         TT[2 * k + 1] = I(nb);
         TO[2 * k] = I(perm[d]);
+        if (!wanted(C, rk[0], rk[1], rk[2])) {  // no vertex in the core: placeholders
+          TO[2 * k + 1] = nb < 0 ? I(-1) : I(perm[V[4 * nb + find4(N + 4 * nb, t)]]);
+          TH[k] = nb < 0;
+          TA[k] = false;
+          TR[k] = Tmu[k] = TMu[k] = kNotComputed;
+          ++k;
+          continue;
+        }
         const TriangleGeometry geom(pa, pb, pc);
         bool att = geom.attached(P + 3 * d, n_exact);
         double mu;
@@ -692,6 +724,7 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
   const std::uint8_t* const own = fi.own.data();
   const std::uint32_t* const rel = fi.rel.data();
   const std::int64_t* const base = fi.base.data();
+  const std::uint8_t* const C = w.core_or_null();
   const double inf = std::numeric_limits<double>::infinity();
   std::int64_t n_exact = 0;
   auto set = [mark](std::int64_t t, int e) { mark[t] = std::uint8_t(mark[t] | (1u << e)); };
@@ -710,6 +743,9 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
       int kk = -1, ll = -1;  // the two other local indices
       for (int s = 0; s < 4; ++s)
         if (s != i && s != j) (kk < 0 ? kk : ll) = s;
+      // an edge without a vertex in the core: the walk only marks its ring and finds its
+      // owner (no predicates, no radii); its values are placeholders
+      const bool full = wanted(C, a, b);
       double Mu = R[t0], mu = inf;
       bool att = false;
       std::int64_t tmin = t0;  // the lowest-id tet of the ring (the edge's owner)
@@ -728,6 +764,26 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
             __builtin_prefetch(N + 4 * nxt);
             __builtin_prefetch(R + nxt);
             __builtin_prefetch(rel + nxt);
+          }
+          if (!full) {
+            if (nxt < 0) {
+              closed = false;
+              break;
+            }
+            const I* wv = V + 4 * nxt;
+            const int ia = (wv[1] == a) + 2 * (wv[2] == a) + 3 * (wv[3] == a);
+            const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
+            const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
+            if (nxt == t0) {
+              closed = true;
+              break;
+            }
+            if (nxt >= lo && nxt < hi) set(nxt, kEdgeIndex[ia][ib]);
+            ltmin = std::min(ltmin, nxt);
+            cur = nxt;
+            ck = ix;
+            x = wv[6 - ia - ib - ix];
+            continue;
           }
           if (!latt) latt = attached_edge(pa, pb, P + 3 * x, lexact);
           if (nxt < 0) {
@@ -767,6 +823,10 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
         walk(ll, kk);
       }
       if (tmin < lo) continue;  // owned by an earlier block, which emits it
+      if (!full) {
+        emit(EdgeRecord{a, b, kNotComputed, kNotComputed, kNotComputed, hull, false});
+        continue;
+      }
       // half the length <= every incident triangle's entry, up to rounding: clamp (as above)
       emit(EdgeRecord{a, b, std::min(half_length(pa, pb), mu), mu, Mu, hull, att});
     }
@@ -881,11 +941,13 @@ void edges_and_vertices(Work& w, Tables<I>& out, FaceIndex& fi, bool par) {
   out.vert_mu = Buf<double>(std::size_t(n), 0);
   out.vert_Mu = Buf<double>(std::size_t(n), 0);
   serial0 = now();
+  const std::uint8_t* const C = w.core_or_null();
   for (std::int64_t r = 0; r < n; ++r) {
     const std::size_t u = std::size_t(perm[r]);
+    const bool full = C == nullptr || C[r];
     out.vert_hull[u] = vhull[std::size_t(r)] != 0;
-    out.vert_mu[u] = vmu[std::size_t(r)];
-    out.vert_Mu[u] = vMu[std::size_t(r)];
+    out.vert_mu[u] = full ? vmu[std::size_t(r)] : kNotComputed;
+    out.vert_Mu[u] = full ? vMu[std::size_t(r)] : kNotComputed;
   }
   out.serial_tables += now() - serial0;
 }
@@ -943,8 +1005,9 @@ void table_passes(const double* P, Work& w, Tables<I>& out, bool par,
 
 // The tables of the points; index columns int32 unless a count exceeds kMaxCount32 or
 // `wide` (int64 on request: the tests compare both).
+// `core` (n flags, or null): compute only the simplices with a vertex in it (Work::core).
 inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide, AnyTables& out,
-                    const Checkpoint& checkpoint) {
+                    const Checkpoint& checkpoint, const bool* core = nullptr) {
   Stats st;
   st.n = n;
   st.parallel_triangulation = how.triangulation;
@@ -975,6 +1038,11 @@ inline void compute(const double* P, std::int64_t n, Parallelism how, bool wide,
 #endif
     triangulate<SeqDT>(P, n, st, w, how.tables, arena.get(), checkpoint, fill);
   release_free_memory(how.triangulation);
+  if (core != nullptr) {
+    w.core.resize(std::size_t(n));
+    for (std::int64_t r = 0; r < n; ++r)
+      w.core[std::size_t(r)] = std::uint8_t(core[w.perm[std::size_t(r)]]);
+  }
   st.arena_kept = arena && arena->kept();
   RecycledPages pages(arena ? arena->take_used() : std::pair<char*, std::size_t>(),
                       st.arena_kept);
