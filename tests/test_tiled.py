@@ -466,14 +466,17 @@ def test_warns_when_halos_hold_most_points(client):
             pass
 
 
-def test_worker_killed_in_the_middle(client, tmp_path):
+@pytest.mark.parametrize("killed", [(1, 5), (0, 3), (2, 6)])
+def test_worker_killed_in_the_middle(client, tmp_path, killed):
+    """Both workers die, each at the start of one build; the tiles they had finished lose
+    their results with them (status "lost": the scheduler runs them again, the map waits)."""
     pts = random_cloud(3000, seed=12)
-    for k in (1, 5):
+    for k in killed:
         (tmp_path / f"kill-{k}").touch()
     pids_before = set(client.run(os.getpid).values())
     mono = AlphaSpectrum(pts, backend="cgal").at(0.06)
     with TiledAlphaSpectrum(pts, 0.06, tiles=(2, 2, 2), client=client, workdir=tmp_path) as ts:
-        assert not (tmp_path / "kill-1").exists()
+        assert not any((tmp_path / f"kill-{k}").exists() for k in killed)
         assert_same(ts.at(0.06), mono, pts, np.random.default_rng(3))
     client.wait_for_workers(2)
     assert set(client.run(os.getpid).values()) != pids_before  # workers did die

@@ -61,6 +61,9 @@ log = logging.getLogger(__name__)
 
 #: Most tasks per stage; beyond, tiles are batched several to a task.
 MAX_TASKS = 10_000
+#: Times a batch's result may be lost with the worker that held it (each time the scheduler
+#: runs the batch again) before the stage fails.
+MAX_LOST = 3
 
 #: Input rows per range of global ids in ``write_ply``'s vertex pass (a range task holds
 #: the used vertices of its rows, 32 bytes each, from every tile that has them).
@@ -104,7 +107,9 @@ class _Run:
     that failed.
 
     Dask retries a failed batch once (``retries=1``); a worker that dies is replaced and its
-    batch rescheduled. A tile that fails on both attempts raises :class:`TileError` naming it.
+    batch rescheduled, and a result lost with its worker before it was read is computed again
+    and waited for (up to ``MAX_LOST`` times). A tile that fails on both attempts raises
+    :class:`TileError` naming it.
     """
 
     def __init__(self, client: Any, progress: Progress | None) -> None:
@@ -144,16 +149,29 @@ class _Run:
         # nothing; progress, balance and retries are per tile), batches past MAX_TASKS
         n_batches = min(len(items), max(MAX_TASKS, 4 * self._n_workers()))
         batches = [items[i::n_batches] for i in range(n_batches)] if items else []
-        futs = {}
+        futs: dict[str, tuple[list[tuple[int, tuple[Any, ...]]], Any]] = {}
         for b, chunk in enumerate(batches):
             fut = self.client.submit(_run_batch, fn, chunk, retries=1, pure=False,
                                      key=f"tiled-{label}-{os.getpid()}-{id(self)}-{run}-{b}")
-            futs[fut.key] = ([k for k, _ in chunk], fut)
+            futs[fut.key] = (chunk, fut)
         out: dict[int, Any] = {}
         done = 0
+        lost: dict[str, int] = {}
         try:
-            for fut in distributed.as_completed([f for _, f in futs.values()]):
-                ks = futs[fut.key][0]
+            pending = distributed.as_completed([f for _, f in futs.values()])
+            for fut in pending:
+                chunk = futs[fut.key][0]
+                ks = [k for k, _ in chunk]
+                if fut.status == "lost":
+                    # the batch finished, but the worker holding its result died before the
+                    # result was read: the scheduler runs it again (every tile function can
+                    # run twice; a build finds its tile done); wait for that run
+                    lost[fut.key] = lost.get(fut.key, 0) + 1
+                    if lost[fut.key] > MAX_LOST:
+                        raise TileError(f"{label}: the results of tiles {ks} were lost with "
+                                        f"their workers {lost[fut.key]} times")
+                    pending.add(fut)
+                    continue
                 if fut.status != "finished":
                     exc = fut.exception()
                     what = str(exc) if isinstance(exc, TileError) else (
