@@ -765,30 +765,12 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
             __builtin_prefetch(R + nxt);
             __builtin_prefetch(rel + nxt);
           }
-          if (!full) {
-            if (nxt < 0) {
-              closed = false;
-              break;
-            }
-            const I* wv = V + 4 * nxt;
-            const int ia = (wv[1] == a) + 2 * (wv[2] == a) + 3 * (wv[3] == a);
-            const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
-            const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
-            if (nxt == t0) {
-              closed = true;
-              break;
-            }
-            if (nxt >= lo && nxt < hi) set(nxt, kEdgeIndex[ia][ib]);
-            ltmin = std::min(ltmin, nxt);
-            cur = nxt;
-            ck = ix;
-            x = wv[6 - ia - ib - ix];
-            continue;
-          }
-          if (!latt) latt = attached_edge(pa, pb, P + 3 * x, lexact);
+          if (full && !latt) latt = attached_edge(pa, pb, P + 3 * x, lexact);
           if (nxt < 0) {
-            const std::int64_t tid = tri_id(cur, ck);
-            lmu = std::min(lmu, TA[tid] ? R[cur] : TR[tid]);
+            if (full) {
+              const std::int64_t tid = tri_id(cur, ck);
+              lmu = std::min(lmu, TA[tid] ? R[cur] : TR[tid]);
+            }
             closed = false;
             break;
           }
@@ -798,17 +780,19 @@ void edge_block(const Work& w, const Tables<I>& out, const FaceIndex& fi, std::u
           const int ib = (wv[1] == b) + 2 * (wv[2] == b) + 3 * (wv[3] == b);
           const int ix = (wv[1] == x) + 2 * (wv[2] == x) + 3 * (wv[3] == x);
           const int im = 6 - ia - ib - ix;  // opposite the face shared with cur
-          const std::int64_t tid = nxt > cur ? tri_id(cur, ck) : tri_id(nxt, im);
-          const double rc = R[cur], rn = R[nxt];
-          // low(triangle) = rho if not attached else mu (= min rho of its tets)
-          lmu = std::min(lmu, TA[tid] ? std::min(rc, rn) : TR[tid]);
+          if (full) {
+            const std::int64_t tid = nxt > cur ? tri_id(cur, ck) : tri_id(nxt, im);
+            const double rc = R[cur], rn = R[nxt];
+            // low(triangle) = rho if not attached else mu (= min rho of its tets)
+            lmu = std::min(lmu, TA[tid] ? std::min(rc, rn) : TR[tid]);
+            lMu = std::max(lMu, rn);
+          }
           if (nxt == t0) {
             closed = true;
             break;
           }
           if (nxt >= lo && nxt < hi) set(nxt, kEdgeIndex[ia][ib]);
           ltmin = std::min(ltmin, nxt);
-          lMu = std::max(lMu, rn);
           cur = nxt;
           ck = ix;
           x = wv[im];
