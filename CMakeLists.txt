@@ -45,7 +45,7 @@ endif()
 # table passes and point location in headers, the Python bindings in bindings.cpp.
 set(KERNEL_HEADERS src/kernel/arena.hpp src/kernel/buffer.hpp src/kernel/classify.hpp src/kernel/geometry.hpp
                    src/kernel/graph.hpp src/kernel/locate.hpp src/kernel/manifold.hpp
-                   src/kernel/tables.hpp src/kernel/timing.hpp)
+                   src/kernel/tables.hpp src/kernel/tile.hpp src/kernel/timing.hpp)
 # NOMINSIZE: nanobind would otherwise build the module with -Os, which costs ~2x here.
 nanobind_add_module(_kernel NB_STATIC NOMINSIZE src/kernel/bindings.cpp ${KERNEL_HEADERS})
 target_compile_features(_kernel PRIVATE cxx_std_17)

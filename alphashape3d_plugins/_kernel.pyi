@@ -425,3 +425,48 @@ def outward_faces(rows: Annotated[NDArray[numpy.int64], dict(shape=(None,), orde
 
 @overload
 def outward_faces(rows: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], tri_vertices: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], tri_tetra: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], tri_opposite: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], cells: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], solid: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)]) -> tuple: ...
+
+@overload
+def keep_triangles(vertices: Annotated[NDArray[numpy.int64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], tetra: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], opposite: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], Mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], on_hull: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], tetra_vertices: Annotated[NDArray[numpy.int64], dict(shape=(None, 4), order='C', device='cpu', writable=False)], tetra_rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], core: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha_max: float) -> tuple:
+    """
+    The triangles a tile keeps, from a spectrum's table in one pass.
+
+    The rows whose lowest vertex is in ``core`` and whose entry value (``rho`` if not attached,
+    else ``mu``) is <= ``alpha_max``, in row order. Arguments: ``spectrum``'s
+    ``triangle_vertices``, ``triangle_tetra``, ``triangle_opposite``, ``triangle_attached``,
+    ``triangle_rho``, ``triangle_mu``, ``triangle_Mu``, ``triangle_on_hull``,
+    ``tetra_vertices``, ``tetra_rho`` (index columns all int32 or all int64), and ``core`` (n,)
+    bool over the points.
+
+    Returns
+    -------
+    tuple
+        ``(vertices (k, 3), flag (k,) uint8, attached (k,) bool, low, mu, Mu (k,) float64, k)``:
+        flag bit 0 says the row ``(a, b, c)`` faces into its first cell (as
+        ``orient.faces_into``), bit 1 that this cell's radius equals the triangle's ``mu``;
+        ``low`` the entry value; ``mu`` inf above ``alpha_max``, ``Mu`` inf above it and on the
+        hull. Releases the GIL.
+
+    Raises
+    ------
+    ValueError
+        Mismatched lengths, or a vertex or cell index out of range.
+    """
+
+@overload
+def keep_triangles(vertices: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], tetra: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], opposite: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], Mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], on_hull: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], tetra_vertices: Annotated[NDArray[numpy.int32], dict(shape=(None, 4), order='C', device='cpu', writable=False)], tetra_rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], core: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha_max: float) -> tuple: ...
+
+@overload
+def keep_edges(vertices: Annotated[NDArray[numpy.int64], dict(shape=(None, 2), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], Mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], on_hull: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], core: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha_max: float) -> tuple:
+    """
+    The edges a tile keeps, from a spectrum's table in one pass.
+
+    The rows with a vertex in ``core`` whose entry value is <= ``alpha_max``, in row order.
+    Arguments: ``spectrum``'s ``edge_vertices``, ``edge_attached``, ``edge_rho``, ``edge_mu``,
+    ``edge_Mu``, ``edge_on_hull``, and ``core`` (n,) bool over the points. Returns ``(vertices
+    (k, 2), None, attached, low, mu, Mu, owned)`` as ``keep_triangles``, ``owned`` the number of
+    kept rows whose lowest vertex is in ``core``. Releases the GIL.
+    """
+
+@overload
+def keep_edges(vertices: Annotated[NDArray[numpy.int32], dict(shape=(None, 2), order='C', device='cpu', writable=False)], attached: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], rho: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], Mu: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], on_hull: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], core: Annotated[NDArray[numpy.bool_], dict(shape=(None,), order='C', device='cpu', writable=False)], alpha_max: float) -> tuple: ...

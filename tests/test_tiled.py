@@ -181,6 +181,67 @@ def test_random_tilings(client, tiles, frac):
         assert_same(ts.at(a), _HYP_SPEC.at(a), _HYP_CLOUD, np.random.default_rng(0))
 
 
+def _kept_numpy(t, kind, core, amax):
+    """What build_tile kept before _kernel.keep_triangles / keep_edges, in numpy: the rows at
+    the core (triangles: lowest vertex; edges: either) with entry value <= alpha_max."""
+    from alphashape3d_plugins.orient import faces_into
+
+    v = t[f"{kind}_vertices"]
+    at = core[v[:, 0]] if kind == "triangle" else core[v].any(axis=1)
+    att, mu, rho = t[f"{kind}_attached"], t[f"{kind}_mu"], t[f"{kind}_rho"]
+    low = np.where(att, mu, rho)
+    rows = np.flatnonzero(at & (low <= amax))
+    big = t[f"{kind}_Mu"][rows].copy()
+    big[t[f"{kind}_on_hull"][rows] | (big > amax)] = np.inf
+    flag = None
+    if kind == "triangle":
+        f0 = t["triangle_tetra"][rows, 0]
+        into = faces_into(t["tetra_vertices"][f0], v[rows], t["triangle_opposite"][rows, 0])
+        flag = into.astype(np.uint8) | ((t["tetra_rho"][f0] == mu[rows]).astype(np.uint8) << 1)
+    return (v[rows], flag, att[rows], low[rows], np.where(mu[rows] > amax, np.inf, mu[rows]),
+            big, int(np.count_nonzero(core[v[rows, 0]])))
+
+
+@pytest.mark.parametrize("name", ["random", "grid", "on_planes", "duplicates"])
+@pytest.mark.parametrize("wide, with_core", [(False, True), (True, False)])
+def test_kernel_keeps_what_the_numpy_build_kept(name, wide, with_core):
+    """_kernel.keep_triangles / keep_edges against the numpy selection they replaced, on a
+    tile-like call (a core box, sentinels, the core mask given to the spectrum or not)."""
+    from alphashape3d_plugins import _kernel
+
+    make, alpha_max, alphas = CLOUDS[name]
+    pts = np.unique(make(), axis=0)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    core = np.all((pts >= lo + 0.3 * (hi - lo)) & (pts < lo + 0.8 * (hi - lo)), axis=1)
+    allp = np.ascontiguousarray(np.r_[pts, worker.sentinels(pts, alpha_max)])
+    core_pad = np.r_[core, np.zeros(8, dtype=bool)]
+    t = _kernel.spectrum(allp, parallel=False, wide=wide,
+                         core=core_pad if with_core else None)
+    for amax in (alpha_max, alphas[0]):
+        got_t = _kernel.keep_triangles(
+            *(t[f"triangle_{c}"] for c in ("vertices", "tetra", "opposite", "attached", "rho",
+                                           "mu", "Mu", "on_hull")),
+            t["tetra_vertices"], t["tetra_rho"], core_pad, amax)
+        got_e = _kernel.keep_edges(
+            *(t[f"edge_{c}"] for c in ("vertices", "attached", "rho", "mu", "Mu", "on_hull")),
+            core_pad, amax)
+        for kind, got in (("triangle", got_t), ("edge", got_e)):
+            want = _kept_numpy(t, kind, core_pad, amax)
+            assert len(want[0]) > 0, kind
+            for i, (g, w) in enumerate(zip(got, want, strict=True)):
+                if w is None:
+                    assert g is None
+                elif isinstance(w, int):
+                    assert g == w, (kind, i)
+                else:
+                    np.testing.assert_array_equal(g, w, err_msg=f"{kind} column {i}")
+                    assert g.dtype == w.dtype, (kind, i)
+    with pytest.raises(ValueError, match="not in"):
+        _kernel.keep_edges(
+            *(t[f"edge_{c}"] for c in ("vertices", "attached", "rho", "mu", "Mu", "on_hull")),
+            core_pad[:10], alpha_max)
+
+
 def test_intervals_bitwise(client):
     """The stored triangles are exactly the owned ones with entry value <= alpha_max, once
     each over the tiles, and their intervals (entry value, mu, Mu; ends above alpha_max as

@@ -38,7 +38,6 @@ from numpy.typing import NDArray
 
 from ..backends.cgal import load_kernel
 from ..delaunay import label_components
-from ..orient import faces_into
 from ..tables import (
     EXTERIOR,
     INTERIOR,
@@ -214,29 +213,6 @@ def input_rows(d: Path, core: NDArray[np.bool_], ids: NDArray[np.int64]
     return ids[rows], rows
 
 
-def _entry_kept(t: dict[str, NDArray], kind: str, amax: float, rows: NDArray[np.int64]
-                ) -> tuple[NDArray[np.int64], NDArray, NDArray[np.bool_], NDArray[np.float64],
-                           NDArray[np.float64]]:
-    """Of the ``kind`` ("triangle" or "edge") rows ``rows`` of the kernel's tables, those whose
-    entry value is <= alpha_max (the others are EXTERIOR at every allowed alpha; a simplex
-    with a sentinel vertex has an entry value far above it): (rows, vertices, attached, low,
-    mu) of those, the kernel's arrays popped from ``t`` (freed as used)."""
-    att = t.pop(f"{kind}_attached")[rows]
-    mu = t.pop(f"{kind}_mu")[rows]
-    low = np.where(att, mu, t.pop(f"{kind}_rho")[rows])
-    keep = np.flatnonzero(low <= amax)
-    rows = rows[keep]
-    return rows, t.pop(f"{kind}_vertices")[rows], att[keep], low[keep], mu[keep]
-
-
-def _top(t: dict[str, NDArray], kind: str, keep: NDArray[np.int64], amax: float
-         ) -> NDArray[np.float64]:
-    """``Mu`` of the rows ``keep``: inf on the hull and above alpha_max."""
-    big = t.pop(f"{kind}_Mu")[keep]
-    big[t.pop(f"{kind}_on_hull")[keep] | (big > amax)] = _INF
-    return big
-
-
 def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> dict[str, Any]:
     """Triangulate tile ``k`` and store what it owns (see the module docstring); its part
     files are deleted once the tables are written."""
@@ -281,10 +257,10 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     # cells: the owned ones with radius <= alpha_max (vertices, radius, volume). All the
     # cells (point location) are not stored: contains() triangulates the tile again.
     del t["tetra_neighbors"]
-    tv = t.pop("tetra_vertices").astype(small, copy=False)
+    tv = t.pop("tetra_vertices")
     trho = t.pop("tetra_rho")
     own_t = np.flatnonzero(core_pad[tv.min(axis=1)] & (trho <= amax))
-    ct = tv[own_t]
+    ct = tv[own_t].astype(small, copy=False)
     n_cells, n_tet = int(len(tv)), int(len(own_t))
     owner = (tile_of if plain else tile_of[rep]).astype(np.int32 if g.n_tiles < 2**31
                                                         else np.int64)
@@ -296,36 +272,31 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     clock("cells")
 
     # owned triangles (lowest vertex in the core; rows are sorted) with entry value <=
-    # alpha_max; their orientation is read here off their first cell and that cell's
-    # opposite vertex (bit 0 of fflag), and bit 1 says whether that cell is the smaller of
-    # the two (its radius is then the triangle's mu, else its Mu): at(alpha) needs no cells
-    fkeep, fv, fatt, flow, fmu = _entry_kept(
-        t, "triangle", amax, np.flatnonzero(core_pad[t["triangle_vertices"][:, 0]]))
-    fMu = _top(t, "triangle", fkeep, amax)
-    f0 = t.pop("triangle_tetra")[fkeep, 0]
-    into0 = faces_into(tv[f0], fv, t.pop("triangle_opposite")[fkeep, 0])
-    f0_low = trho[f0] == fmu  # the kernel's mu is the smaller of the two cells' radii
-    del tv, trho, f0, fkeep
-    fflag = into0.astype(np.uint8) | (f0_low.astype(np.uint8) << 1)
-    _save(d, fv=fv.astype(small, copy=False), fflag=fflag, fmu=_cap(fmu, amax))
+    # alpha_max, cut by the kernel in one pass (_kernel.keep_triangles); their orientation
+    # is read there off their first cell and that cell's opposite vertex (bit 0 of fflag),
+    # and bit 1 says whether that cell is the smaller of the two (its radius is then the
+    # triangle's mu, else its Mu): at(alpha) needs no cells
+    fv, fflag, fatt, flow, fmu, fMu, _ = _kernel().keep_triangles(
+        *(t.pop(f"triangle_{c}") for c in ("vertices", "tetra", "opposite", "attached", "rho",
+                                           "mu", "Mu", "on_hull")),
+        tv, trho, core_pad, amax)
+    del tv, trho
+    _save(d, fv=fv.astype(small, copy=False), fflag=fflag, fmu=fmu)
     _save_sparse(d, "flow", flow, ~fatt)
     _save_sparse(d, "fMu", fMu, np.isfinite(fMu))
     n_tri_owned = int(len(fv))
-    del fv, fatt, flow, fmu, fMu, into0, f0_low, fflag
+    del fv, fatt, flow, fmu, fMu, fflag
     clock("triangles")
 
     # edges with a core vertex (owned or not: the local components need every edge of the
-    # complex at a core vertex) and entry value <= alpha_max
-    e = t["edge_vertices"]
-    ekeep, ev, eatt, elow, emu = _entry_kept(
-        t, "edge", amax, np.flatnonzero(core_pad[e[:, 0]] | core_pad[e[:, 1]]))
-    del e
-    eMu = _top(t, "edge", ekeep, amax)
-    n_edge_owned = int(np.count_nonzero(core_pad[ev[:, 0]]))
-    _save(d, ev=ev.astype(small, copy=False), emu=_cap(emu, amax))
+    # complex at a core vertex) and entry value <= alpha_max (_kernel.keep_edges)
+    ev, _, eatt, elow, emu, eMu, n_edge_owned = _kernel().keep_edges(
+        *(t.pop(f"edge_{c}") for c in ("vertices", "attached", "rho", "mu", "Mu", "on_hull")),
+        core_pad, amax)
+    _save(d, ev=ev.astype(small, copy=False), emu=emu)
     _save_sparse(d, "elow", elow, ~eatt)
     _save_sparse(d, "eMu", eMu, np.isfinite(eMu))
-    del ev, eatt, elow, emu, eMu, ekeep
+    del ev, eatt, elow, emu, eMu
     clock("edges")
 
     # vertices; the core input points (duplicates included) and their unique row, stored

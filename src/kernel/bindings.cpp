@@ -319,6 +319,7 @@ nb::dict version() {
 
 void register_graph(nb::module_& m);  // the graph.hpp block at the end
 void register_repair(nb::module_& m);  // the manifold.hpp block at the end
+void register_tile(nb::module_& m);    // the tile.hpp block at the end
 
 NB_MODULE(_kernel, m) {
   m.doc() =
@@ -488,6 +489,7 @@ ValueError
         "dict: CGAL version, whether TBB is used, and the thresholds of parallel=None.");
   register_graph(m);
   register_repair(m);
+  register_tile(m);
 }
 
 // ---- graph.hpp: connected components (label_components) ------------------------------------
@@ -1032,3 +1034,117 @@ ValueError
         "tri_tetra"_a, "tri_opposite"_a, "cells"_a, "solid"_a);
 }
 // ---- end of the manifold.hpp block -----------------------------------------------------------
+
+// ---- tile.hpp: the triangles and edges a tile keeps (alphashape3d_plugins.tiled) ----------
+#include "tile.hpp"
+
+namespace {
+
+template <class I, int C>
+using ColsIn = nb::ndarray<const I, nb::shape<-1, C>, nb::c_contig, nb::device::cpu>;
+using ValuesIn = nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+using FlagsIn = nb::ndarray<const bool, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+
+// The interval columns of `t` from the arrays, all of `rows` rows.
+template <class I>
+void interval_columns(SimplexTable<I>& t, std::size_t rows, const FlagsIn& att,
+                      const ValuesIn& rho, const ValuesIn& mu, const ValuesIn& Mu,
+                      const FlagsIn& hull) {
+  for (std::size_t r : {att.shape(0), rho.shape(0), mu.shape(0), Mu.shape(0), hull.shape(0)})
+    if (r != rows)
+      throw std::invalid_argument("interval columns: expected " + std::to_string(rows) +
+                                  " rows like the vertices, got " + std::to_string(r));
+  t.rows = std::int64_t(rows);
+  t.att = att.data(), t.rho = rho.data(), t.mu = mu.data(), t.Mu = Mu.data();
+  t.hull = hull.data();
+}
+
+template <int C, class I>
+nb::tuple kept_to_python(const SimplexTable<I>& t, const FlagsIn& core, double alpha_max) {
+  KeptRows<I> out;
+  {
+    nb::gil_scoped_release release;
+    out = keep_rows<C>(t, core.data(), std::int64_t(core.shape(0)), alpha_max);
+  }
+  nb::object flag = nb::none();
+  if (C == 3) flag = nb::cast(to_numpy(out.flag));
+  return nb::make_tuple(to_numpy(out.v), flag, to_numpy(out.att), to_numpy(out.low),
+                        to_numpy(out.mu), to_numpy(out.Mu), out.lowest_in_core);
+}
+
+template <class I>
+nb::tuple keep_triangles_py(ColsIn<I, 3> v, ColsIn<I, 2> cell, ColsIn<I, 2> opp, FlagsIn att,
+                            ValuesIn rho, ValuesIn mu, ValuesIn Mu, FlagsIn hull,
+                            ColsIn<I, 4> tet_v, ValuesIn tet_rho, FlagsIn core,
+                            double alpha_max) {
+  const std::size_t F = v.shape(0);
+  if (cell.shape(0) != F || opp.shape(0) != F)
+    throw std::invalid_argument("triangle_tetra, triangle_opposite: expected " +
+                                std::to_string(F) + " rows like triangle_vertices");
+  if (tet_rho.shape(0) != tet_v.shape(0))
+    throw std::invalid_argument("tetra_rho: expected " + std::to_string(tet_v.shape(0)) +
+                                " rows like tetra_vertices, got " +
+                                std::to_string(tet_rho.shape(0)));
+  SimplexTable<I> t;
+  interval_columns(t, F, att, rho, mu, Mu, hull);
+  t.v = v.data(), t.cell = cell.data(), t.opp = opp.data();
+  t.T = std::int64_t(tet_v.shape(0)), t.tet_v = tet_v.data(), t.tet_rho = tet_rho.data();
+  return kept_to_python<3>(t, core, alpha_max);
+}
+
+template <class I>
+nb::tuple keep_edges_py(ColsIn<I, 2> v, FlagsIn att, ValuesIn rho, ValuesIn mu, ValuesIn Mu,
+                        FlagsIn hull, FlagsIn core, double alpha_max) {
+  SimplexTable<I> t;
+  interval_columns(t, v.shape(0), att, rho, mu, Mu, hull);
+  t.v = v.data();
+  return kept_to_python<2>(t, core, alpha_max);
+}
+
+}  // namespace
+
+// Registered from the module init above, after register_repair().
+void register_tile(nb::module_& m) {
+  const char* doc_triangles = R"doc(The triangles a tile keeps, from a spectrum's table in one pass.
+
+The rows whose lowest vertex is in ``core`` and whose entry value (``rho`` if not attached,
+else ``mu``) is <= ``alpha_max``, in row order. Arguments: ``spectrum``'s
+``triangle_vertices``, ``triangle_tetra``, ``triangle_opposite``, ``triangle_attached``,
+``triangle_rho``, ``triangle_mu``, ``triangle_Mu``, ``triangle_on_hull``,
+``tetra_vertices``, ``tetra_rho`` (index columns all int32 or all int64), and ``core`` (n,)
+bool over the points.
+
+Returns
+-------
+tuple
+    ``(vertices (k, 3), flag (k,) uint8, attached (k,) bool, low, mu, Mu (k,) float64, k)``:
+    flag bit 0 says the row ``(a, b, c)`` faces into its first cell (as
+    ``orient.faces_into``), bit 1 that this cell's radius equals the triangle's ``mu``;
+    ``low`` the entry value; ``mu`` inf above ``alpha_max``, ``Mu`` inf above it and on the
+    hull. Releases the GIL.
+
+Raises
+------
+ValueError
+    Mismatched lengths, or a vertex or cell index out of range.
+)doc";
+  const char* doc_edges = R"doc(The edges a tile keeps, from a spectrum's table in one pass.
+
+The rows with a vertex in ``core`` whose entry value is <= ``alpha_max``, in row order.
+Arguments: ``spectrum``'s ``edge_vertices``, ``edge_attached``, ``edge_rho``, ``edge_mu``,
+``edge_Mu``, ``edge_on_hull``, and ``core`` (n,) bool over the points. Returns ``(vertices
+(k, 2), None, attached, low, mu, Mu, owned)`` as ``keep_triangles``, ``owned`` the number of
+kept rows whose lowest vertex is in ``core``. Releases the GIL.
+)doc";
+  m.def("keep_triangles", &keep_triangles_py<std::int64_t>, "vertices"_a, "tetra"_a,
+        "opposite"_a, "attached"_a, "rho"_a, "mu"_a, "Mu"_a, "on_hull"_a, "tetra_vertices"_a,
+        "tetra_rho"_a, "core"_a, "alpha_max"_a, doc_triangles);
+  m.def("keep_triangles", &keep_triangles_py<std::int32_t>, "vertices"_a, "tetra"_a,
+        "opposite"_a, "attached"_a, "rho"_a, "mu"_a, "Mu"_a, "on_hull"_a, "tetra_vertices"_a,
+        "tetra_rho"_a, "core"_a, "alpha_max"_a);
+  m.def("keep_edges", &keep_edges_py<std::int64_t>, "vertices"_a, "attached"_a, "rho"_a,
+        "mu"_a, "Mu"_a, "on_hull"_a, "core"_a, "alpha_max"_a, doc_edges);
+  m.def("keep_edges", &keep_edges_py<std::int32_t>, "vertices"_a, "attached"_a, "rho"_a,
+        "mu"_a, "Mu"_a, "on_hull"_a, "core"_a, "alpha_max"_a);
+}
+// ---- end of the tile.hpp block ---------------------------------------------------------------
