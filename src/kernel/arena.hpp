@@ -79,6 +79,19 @@ inline std::size_t round_to_pages(std::size_t bytes) {
   return (bytes + page - 1) / page * page;
 }
 
+// `bytes` (whole pages) of address space, nothing committed until touched (MAP_NORESERVE);
+// nullptr when mmap fails or is missing.
+inline char* reserve_pages(std::size_t bytes) {
+#if AS3D_HAVE_MMAP
+  void* m = mmap(nullptr, bytes, PROT_READ | PROT_WRITE,
+                 MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  return m == MAP_FAILED ? nullptr : static_cast<char*>(m);
+#else
+  (void)bytes;
+  return nullptr;
+#endif
+}
+
 // The kept range (keep_pages): at most one, lent to one call at a time.
 struct KeptRange {
   std::mutex mutex;
@@ -121,10 +134,8 @@ inline std::pair<char*, std::size_t> borrow_kept(std::size_t bytes) {
     k.bytes = 0;
   }
   if (k.base == nullptr) {
-    void* m = mmap(nullptr, bytes, PROT_READ | PROT_WRITE,
-                   MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-    if (m == MAP_FAILED) return {nullptr, 0};
-    k.base = static_cast<char*>(m);
+    k.base = reserve_pages(bytes);
+    if (k.base == nullptr) return {nullptr, 0};
     k.bytes = bytes;
   }
   k.lent = true;
@@ -166,24 +177,19 @@ class PrefaultArena {
   // helper touches it); blocks are cut from the front, in order; the helper keeps `ahead`
   // bytes faulted in beyond the front (more would only raise the peak of small inputs).
   PrefaultArena(std::size_t max_bytes, std::size_t ahead) : ahead_(ahead) {
-#if AS3D_HAVE_MMAP
     if (std::pair<char*, std::size_t> kept = borrow_kept(max_bytes); kept.first != nullptr) {
       base_ = kept.first;  // kept pages (already faulted in, up to the last call's use)
       mapped_ = kept.second;
       kept_ = true;
-      helper_ = std::thread([this]() { prefault(); });
-      return;
+    } else {
+      mapped_ = round_to_pages(max_bytes);
+      base_ = reserve_pages(mapped_);
+      if (base_ == nullptr) {  // no arena: std::allocator
+        mapped_ = 0;
+        return;
+      }
     }
-    const std::size_t size = round_to_pages(max_bytes);
-    void* m = mmap(nullptr, size, PROT_READ | PROT_WRITE,
-                   MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-    if (m == MAP_FAILED) return;  // no arena: std::allocator
-    base_ = static_cast<char*>(m);
-    mapped_ = size;
     helper_ = std::thread([this]() { prefault(); });
-#else
-    (void)max_bytes;
-#endif
   }
   PrefaultArena(const PrefaultArena&) = delete;
   PrefaultArena& operator=(const PrefaultArena&) = delete;

@@ -221,11 +221,9 @@ struct Work {
 constexpr double kNotComputed = std::numeric_limits<double>::infinity();
 
 // Whether a simplex with these vertices (ranks) is computed: C is Work::core_or_null().
-inline bool wanted(const std::uint8_t* C, std::int64_t a, std::int64_t b) {
-  return C == nullptr || C[a] || C[b];
-}
-inline bool wanted(const std::uint8_t* C, std::int64_t a, std::int64_t b, std::int64_t c) {
-  return C == nullptr || C[a] || C[b] || C[c];
+template <class... V>
+inline bool wanted(const std::uint8_t* C, V... v) {
+  return C == nullptr || (C[v] || ...);
 }
 
 // w.Pl from the points and w.perm.
@@ -496,7 +494,7 @@ void tetra_radii(const Work& w, Tables<I>& out, bool par) {
     RadiusStats st;
     for (std::int64_t t = b; t < e; ++t) {
       const I* v = V + 4 * t;
-      if (!wanted(C, v[0], v[1], v[2]) && !C[v[3]]) {  // no vertex in the core
+      if (!wanted(C, v[0], v[1], v[2], v[3])) {  // no vertex in the core
         R[t] = kNotComputed;
         Vol[t] = 0.0;
         continue;

@@ -67,23 +67,22 @@ KeptRows<I> keep_rows(const SimplexTable<I>& t, const bool* core, std::int64_t n
     }
     return any;
   };
-  auto kept = [&](std::int64_t k) -> bool {
-    return at_core(k) && (t.att[k] ? t.mu[k] : t.rho[k]) <= alpha_max;
-  };
-  std::int64_t count = 0;
-  for (std::int64_t k = 0; k < t.rows; ++k) count += kept(k);
+  // one pass, into buffers of all the rows, truncated to the kept ones (pages never
+  // written are never faulted in)
+  const std::size_t rows = std::size_t(t.rows);
   KeptRows<I> out;
-  out.v = Buf<I>(std::size_t(count), C);
-  if (C == 3) out.flag = Buf<std::uint8_t>(std::size_t(count), 0);
-  out.att = Buf<bool>(std::size_t(count), 0);
-  out.low = Buf<double>(std::size_t(count), 0);
-  out.mu = Buf<double>(std::size_t(count), 0);
-  out.Mu = Buf<double>(std::size_t(count), 0);
+  out.v = Buf<I>(rows, C);
+  if (C == 3) out.flag = Buf<std::uint8_t>(rows, 0);
+  out.att = Buf<bool>(rows, 0);
+  out.low = Buf<double>(rows, 0);
+  out.mu = Buf<double>(rows, 0);
+  out.Mu = Buf<double>(rows, 0);
   std::int64_t j = 0;
   for (std::int64_t k = 0; k < t.rows; ++k) {
-    if (!kept(k)) continue;
-    const I* v = t.v + C * k;
     const double mu = t.mu[k];
+    const double low = t.att[k] ? mu : t.rho[k];
+    if (!at_core(k) || !(low <= alpha_max)) continue;
+    const I* v = t.v + C * k;
     if constexpr (C == 3) {
       const std::int64_t c = t.cell[2 * k];
       if (c < 0 || c >= t.T)
@@ -101,11 +100,18 @@ KeptRows<I> keep_rows(const SimplexTable<I>& t, const bool* core, std::int64_t n
     for (int s = 0; s < C; ++s) out.v[std::size_t(C * j + s)] = v[s];
     out.lowest_in_core += core[v[0]];
     out.att[std::size_t(j)] = t.att[k];
-    out.low[std::size_t(j)] = t.att[k] ? mu : t.rho[k];
+    out.low[std::size_t(j)] = low;
     out.mu[std::size_t(j)] = mu > alpha_max ? inf : mu;
     out.Mu[std::size_t(j)] = (t.hull[k] || t.Mu[k] > alpha_max) ? inf : t.Mu[k];
     ++j;
   }
+  const std::size_t kept = std::size_t(j);
+  out.v.truncate(kept);
+  if (C == 3) out.flag.truncate(kept);
+  out.att.truncate(kept);
+  out.low.truncate(kept);
+  out.mu.truncate(kept);
+  out.Mu.truncate(kept);
   return out;
 }
 
