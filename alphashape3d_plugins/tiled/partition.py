@@ -61,8 +61,13 @@ class TileGrid:
         return nx * ny * nz
 
     def tile_id(self, ijk: NDArray[np.int64]) -> NDArray[np.int64]:
-        nx, ny, nz = self.shape
-        return (ijk[..., 0] * ny + ijk[..., 1]) * nz + ijk[..., 2]
+        return self.tile_at(ijk[..., 0], ijk[..., 1], ijk[..., 2])
+
+    def tile_at(self, i: NDArray[np.int64], j: NDArray[np.int64], k: NDArray[np.int64]
+                ) -> NDArray[np.int64]:
+        """Tile id of the tile indices (i, j, k) along the three axes."""
+        _, ny, nz = self.shape
+        return (i * ny + j) * nz + k
 
     def tile_index(self, k: int) -> tuple[int, int, int]:
         nx, ny, nz = self.shape
@@ -375,12 +380,11 @@ def bin_block(block: NDArray[np.float64], first: int, grid: TileGrid, workdir: P
     out: dict[int, int] = {}
     if not m:
         return out
-    _, ny, nz = grid.shape
     ranges = [grid.halo_range(block[:, a], a) for a in range(3)]
     (lx, hx), (ly, hy), (lz, hz) = ranges
     # every point's first tile; the other tiles only for the points whose grown boxes reach
     # more than one along some axis (those near a tile plane)
-    tids = [(lx * ny + ly) * nz + lz]
+    tids = [grid.tile_at(lx, ly, lz)]
     rows = [np.arange(m, dtype=np.int64)]
     near = np.flatnonzero((hx > lx) | (hy > ly) | (hz > lz))
     sub = [(lo[near], hi[near]) for lo, hi in ranges]
@@ -392,7 +396,7 @@ def bin_block(block: NDArray[np.float64], first: int, grid: TileGrid, workdir: P
                     continue
                 i, j, k = sub[0][0] + dx, sub[1][0] + dy, sub[2][0] + dz
                 ok = np.flatnonzero((i <= sub[0][1]) & (j <= sub[1][1]) & (k <= sub[2][1]))
-                tids.append((i[ok] * ny + j[ok]) * nz + k[ok])
+                tids.append(grid.tile_at(i[ok], j[ok], k[ok]))
                 rows.append(near[ok])
     tid = np.concatenate(tids)
     row = np.concatenate(rows)

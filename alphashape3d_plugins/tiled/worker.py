@@ -247,9 +247,10 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     allp = np.ascontiguousarray(np.r_[upts, sentinels(upts, alpha_max)])
     core_pad = np.r_[ucore, np.zeros(8, dtype=bool)]  # sentinels are never in the core
     clock("prepare")
+    kernel = _kernel()
     # only the simplices with a core vertex are computed: every one kept below has one (the
     # others' rows hold placeholders, never read)
-    t = dict(_kernel().spectrum(allp, parallel=False, core=core_pad))
+    t = dict(kernel.spectrum(allp, parallel=False, core=core_pad))
     clock("kernel")
     small = np.int32 if len(allp) < 2**31 and len(t["tetra_vertices"]) < 2**31 else np.int64
     amax = alpha_max
@@ -276,7 +277,7 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
     # is read there off their first cell and that cell's opposite vertex (bit 0 of fflag),
     # and bit 1 says whether that cell is the smaller of the two (its radius is then the
     # triangle's mu, else its Mu): at(alpha) needs no cells
-    fv, fflag, fatt, flow, fmu, fMu, _ = _kernel().keep_triangles(
+    fv, fflag, fatt, flow, fmu, fMu, _ = kernel.keep_triangles(
         *(t.pop(f"triangle_{c}") for c in ("vertices", "tetra", "opposite", "attached", "rho",
                                            "mu", "Mu", "on_hull")),
         tv, trho, core_pad, amax)
@@ -290,7 +291,7 @@ def build_tile(workdir: str, k: int, grid: dict[str, Any], alpha_max: float) -> 
 
     # edges with a core vertex (owned or not: the local components need every edge of the
     # complex at a core vertex) and entry value <= alpha_max (_kernel.keep_edges)
-    ev, _, eatt, elow, emu, eMu, n_edge_owned = _kernel().keep_edges(
+    ev, _, eatt, elow, emu, eMu, n_edge_owned = kernel.keep_edges(
         *(t.pop(f"edge_{c}") for c in ("vertices", "attached", "rho", "mu", "Mu", "on_hull")),
         core_pad, amax)
     _save(d, ev=ev.astype(small, copy=False), emu=emu)
